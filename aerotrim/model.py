@@ -84,6 +84,8 @@ class Model:
         self.name = name
         self.description = description
         self._signals = {"state": [], "control": [], "parameter": [], "output": []}
+        self._positions = {"state": {}, "control": {}, "parameter": {}, "output": {}}
+        self._state_by_hash = {}    # element hash of a state symbol -> position (O(1) lookup)
         self._sym = {"state": [], "control": [], "parameter": []}
         self._der_sym = []
         self._equations = {}        # state index -> ("explicit", expr) or ("implicit", expr)
@@ -97,7 +99,8 @@ class Model:
 
     # ------------------------------------------------------------------ declaration
     def _add(self, kind, name, **meta):
-        _check_name(kind, name, {s.name for s in self._signals[kind]})
+        _check_name(kind, name, self._positions[kind])
+        self._positions[kind][name] = len(self._signals[kind])
         self._signals[kind].append(Signal(name, **meta))
         self._cache.clear()
 
@@ -107,6 +110,7 @@ class Model:
         self._add("state", name, unit=unit, description=description, lower=lower, upper=upper,
                   scale=scale, value=value)
         s = ca.SX.sym(name)
+        self._state_by_hash[s.element_hash()] = len(self._sym["state"])
         self._sym["state"].append(s)
         self._der_sym.append(ca.SX.sym("der_" + name))
         return s
@@ -186,17 +190,19 @@ class Model:
     def _state_position(self, state):
         if isinstance(state, str):
             return self.state_index(state)
-        for i, s in enumerate(self._sym["state"]):
-            if ca.is_equal(s, state):
-                return i
-        raise InputError("state", str(state), f"one of {self.state_names}")
+        state = ca.SX(state)
+        i = self._state_by_hash.get(state.element_hash()) \
+            if state.is_scalar() and state.is_symbolic() else None
+        if i is None:
+            raise InputError("state", str(state), f"one of {self.state_names}")
+        return i
 
     def _index(self, kind, name):
-        for i, s in enumerate(self._signals[kind]):
-            if s.name == name:
-                return i
-        raise InputError(f"{kind} name", name,
-                         f"one of {[s.name for s in self._signals[kind]]}")
+        i = self._positions[kind].get(name)
+        if i is None:
+            raise InputError(f"{kind} name", name,
+                             f"one of {[s.name for s in self._signals[kind]]}")
+        return i
 
     def state_index(self, name):
         """Position of state ``name`` in the state vector."""
@@ -216,8 +222,8 @@ class Model:
 
     def kind_of(self, name):
         """``"state"``, ``"control"``, ``"parameter"`` or ``"output"`` for a signal name."""
-        for kind, sigs in self._signals.items():
-            if any(s.name == name for s in sigs):
+        for kind, positions in self._positions.items():
+            if name in positions:
                 return kind
         raise InputError("signal name", name, f"a state, control, parameter or output of "
                          f"model '{self.name}': {self.signal_names}")
