@@ -5,6 +5,8 @@ A :class:`Model` holds CasADi (SX) expressions for
 * the state equations, explicit ``xdot = f(x, u, p)`` or implicit ``F(xdot, x, u, p) = 0``,
 * named outputs ``y = h(x, u, p)`` (outputs may use state derivatives ``der(x)``),
 * invariants ``g(x) = 0`` that the dynamics preserve (a quaternion's unit norm),
+* disturbances ``w`` (gust velocities, external loads): exogenous inputs that trim holds at zero,
+  that linearisation returns an input matrix for, and that simulation drives with ``w(t)``,
 
 and turns them into CasADi Functions on demand. Everything downstream (trim, linearisation,
 flutter sweeps, optimal control) works through these Functions, so every Jacobian and Hessian is
@@ -24,7 +26,7 @@ exact. Building a model reads like its equations::
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import casadi as ca
 import numpy as np
@@ -83,10 +85,11 @@ class Model:
     def __init__(self, name: str = "model", description: str = ""):
         self.name = name
         self.description = description
-        self._signals = {"state": [], "control": [], "parameter": [], "output": []}
-        self._positions = {"state": {}, "control": {}, "parameter": {}, "output": {}}
+        self._signals = {"state": [], "control": [], "parameter": [], "output": [],
+                         "disturbance": []}
+        self._positions = {k: {} for k in self._signals}
         self._state_by_hash = {}    # element hash of a state symbol -> position (O(1) lookup)
-        self._sym = {"state": [], "control": [], "parameter": []}
+        self._sym = {"state": [], "control": [], "parameter": [], "disturbance": []}
         self._der_sym = []
         self._equations = {}        # state index -> ("explicit", expr) or ("implicit", expr)
         self._implicit_blocks = []  # (state indices, residual vector)
@@ -95,6 +98,9 @@ class Model:
         self.subsets = {}           # name -> (state names, control names)
         self.mode_groups = {}       # group name -> state names, used to name modes (see modes.py)
         self.kind = "model"         # problem kind the model was built from
+        self.flight = None          # FlightSignals of a rigid body part (flight conditions need it)
+        self.unconnected = ()       # controls left open when the model was composed from parts
+        self.wind_points = []       # aerotrim.wind.WindPoint: where gust fields are sampled
         self._cache = {}
 
     # ------------------------------------------------------------------ declaration
@@ -124,6 +130,20 @@ class Model:
         self._sym["control"].append(s)
         return s
 
+    def disturbance(self, name, unit="-", description="", scale=1.0):
+        """Declare a disturbance input (zero at trim) and return its SX symbol.
+
+        Disturbances are exogenous: gust velocities (m/s), external forces (N). Trim and the
+        standard Functions (:attr:`residual`, :attr:`dynamics`, :attr:`outputs`) hold them at
+        zero; :attr:`residual_w`, :attr:`dynamics_w` and :attr:`outputs_w` take them as an extra
+        argument ``w``, linearisation returns their input matrix and :func:`aerotrim.simulate`
+        drives them with ``w(t)`` or a gust field.
+        """
+        self._add("disturbance", name, unit=unit, description=description, scale=scale)
+        s = ca.SX.sym(name)
+        self._sym["disturbance"].append(s)
+        return s
+
     def parameter(self, name, value, unit="-", description="", lower=-math.inf,
                   upper=math.inf):
         """Declare a parameter with its default ``value`` and return its SX symbol."""
@@ -132,6 +152,36 @@ class Model:
         s = ca.SX.sym(name)
         self._sym["parameter"].append(s)
         return s
+
+    def _adopt(self, kind, signal, sym, der=None):
+        """Take over an existing symbol (and its derivative symbol for a state) under ``signal``.
+
+        Used by :func:`aerotrim.compose.connect` to build one model from parts without copying
+        expressions; ``sym`` keeps its identity, so the parts' expressions stay valid.
+        """
+        _check_name(kind, signal.name, self._positions[kind])
+        self._positions[kind][signal.name] = len(self._signals[kind])
+        self._signals[kind].append(signal)
+        if kind == "state":
+            self._state_by_hash[sym.element_hash()] = len(self._sym["state"])
+            self._der_sym.append(der)
+        if kind != "output":
+            self._sym[kind].append(sym)
+        self._cache.clear()
+
+    def limit(self, name, lower=-math.inf, upper=math.inf):
+        """Set the operating limits of a signal (e.g. the stall angle of attack on ``alpha``).
+
+        Finite limits on outputs are inequality constraints in trim and optimal control; on
+        controls and states they are bounds.
+        """
+        kind = self.kind_of(name)
+        i = self._index(kind, name)
+        if not lower < upper:
+            raise InputError(f"limits of {name}", (lower, upper), "lower < upper")
+        self._signals[kind][i] = replace(self._signals[kind][i], lower=float(lower),
+                                         upper=float(upper))
+        self._cache.clear()
 
     def der(self, state):
         """The SX symbol of ``d state / dt`` (for implicit equations and outputs)."""
@@ -212,6 +262,10 @@ class Model:
         """Position of control ``name`` in the control vector."""
         return self._index("control", name)
 
+    def disturbance_index(self, name):
+        """Position of disturbance ``name`` in the disturbance vector."""
+        return self._index("disturbance", name)
+
     def parameter_index(self, name):
         """Position of parameter ``name`` in the parameter vector."""
         return self._index("parameter", name)
@@ -250,6 +304,14 @@ class Model:
         return list(self._signals["output"])
 
     @property
+    def disturbances(self):
+        return list(self._signals["disturbance"])
+
+    @property
+    def disturbance_names(self):
+        return [s.name for s in self._signals["disturbance"]]
+
+    @property
     def state_names(self):
         return [s.name for s in self._signals["state"]]
 
@@ -267,7 +329,8 @@ class Model:
 
     @property
     def signal_names(self):
-        return self.state_names + self.control_names + self.parameter_names + self.output_names
+        return (self.state_names + self.control_names + self.parameter_names + self.output_names
+                + self.disturbance_names)
 
     @property
     def invariant_names(self):
@@ -277,12 +340,14 @@ class Model:
     nu = property(lambda self: len(self._sym["control"]))
     npar = property(lambda self: len(self._sym["parameter"]))
     ny = property(lambda self: len(self._outputs))
+    nw = property(lambda self: len(self._sym["disturbance"]))
 
     # symbolic vectors
     x = property(lambda self: ca.vertcat(*self._sym["state"]) if self.nx else ca.SX(0, 1))
     u = property(lambda self: ca.vertcat(*self._sym["control"]) if self.nu else ca.SX(0, 1))
     p = property(lambda self: ca.vertcat(*self._sym["parameter"]) if self.npar else ca.SX(0, 1))
     xdot = property(lambda self: ca.vertcat(*self._der_sym) if self.nx else ca.SX(0, 1))
+    w = property(lambda self: ca.vertcat(*self._sym["disturbance"]) if self.nw else ca.SX(0, 1))
 
     @property
     def parameter_values(self):
@@ -314,6 +379,10 @@ class Model:
             rows.append(self._der_sym[i] - e if kind == "explicit" else e)
         return ca.vertcat(*rows) if rows else ca.SX(0, 1)
 
+    def _zero_w(self, expr):
+        """``expr`` with every disturbance set to zero (the trim/standard form)."""
+        return ca.substitute(expr, self.w, ca.DM.zeros(self.nw)) if self.nw else expr
+
     @property
     def is_explicit(self):
         """True when no equation contains a state derivative."""
@@ -323,73 +392,130 @@ class Model:
 
     @property
     def residual(self):
-        """CasADi Function ``F(xdot, x, u, p) -> res``; the model's equations are ``res = 0``."""
+        """CasADi Function ``F(xdot, x, u, p) -> res`` (disturbances zero); the equations are ``res = 0``."""
         if "residual" not in self._cache:
             self._cache["residual"] = ca.Function(
-                "residual", [self.xdot, self.x, self.u, self.p], [self._residual_expr()],
-                ["xdot", "x", "u", "p"], ["res"])
+                "residual", [self.xdot, self.x, self.u, self.p],
+                [self._zero_w(self._residual_expr())], ["xdot", "x", "u", "p"], ["res"])
         return self._cache["residual"]
 
+    @property
+    def residual_w(self):
+        """CasADi Function ``F(xdot, x, u, w, p) -> res`` with the disturbances ``w``."""
+        if "residual_w" not in self._cache:
+            self._cache["residual_w"] = ca.Function(
+                "residual_w", [self.xdot, self.x, self.u, self.w, self.p], [self._residual_expr()],
+                ["xdot", "x", "u", "w", "p"], ["res"])
+        return self._cache["residual_w"]
+
     def _explicit_xdot(self):
-        """``xdot(x, u, p)`` as SX when the equations are linear in ``xdot``, else None."""
-        F = self._residual_expr()
-        xd = self.xdot
-        J = ca.jacobian(F, xd)
-        if ca.depends_on(J, xd):
-            return None
-        F0 = ca.substitute(F, xd, ca.DM.zeros(self.nx))
-        if ca.is_equal(ca.densify(J), ca.densify(ca.SX.eye(self.nx)), 2):
-            return -F0
-        return ca.solve(J, -F0)   # exact symbolic solve of the linear implicit equations
+        """``xdot(x, u, w, p)`` as SX when the equations are linear in ``xdot``, else None."""
+        if "explicit_xdot" not in self._cache:
+            F = self._residual_expr()
+            xd = self.xdot
+            J = ca.jacobian(F, xd)
+            if ca.depends_on(J, xd):
+                out = None
+            else:
+                F0 = ca.substitute(F, xd, ca.DM.zeros(self.nx))
+                if ca.is_equal(ca.densify(J), ca.densify(ca.SX.eye(self.nx)), 2):
+                    out = -F0
+                else:
+                    out = ca.solve(J, -F0)   # exact symbolic solve of the linear implicit equations
+            self._cache["explicit_xdot"] = out
+        return self._cache["explicit_xdot"]
+
+    def _dynamics_function(self, with_w):
+        xd = self._explicit_xdot()
+        args, names = [self.x, self.u, self.p], ["x", "u", "p"]
+        if with_w:
+            args.insert(2, self.w)
+            names.insert(2, "w")
+        name = "dynamics_w" if with_w else "dynamics"
+        if xd is not None:
+            return ca.Function(name, args, [xd if with_w else self._zero_w(xd)], names, ["xdot"])
+        # nonlinear in xdot: Newton root finder, differentiable by implicit functions
+        F = self._residual_expr() if with_w else self._zero_w(self._residual_expr())
+        rest = ca.vertcat(*args)
+        G = ca.Function("G", [self.xdot, rest], [F])
+        rf = ca.rootfinder("solve_xdot", "newton", G, {"abstol": 1e-14})
+        guess = ca.Function("guess", args, [ca.substitute(-F, self.xdot, ca.DM.zeros(self.nx))])
+        syms = [ca.MX.sym(n, a.numel()) for n, a in zip(names, args)]
+        xd_mx = rf(guess(*syms), ca.vertcat(*syms))
+        return ca.Function(name, syms, [xd_mx], names, ["xdot"])
 
     @property
     def dynamics(self):
-        """CasADi Function ``f(x, u, p) -> xdot``, exact (implicit equations solved exactly)."""
+        """CasADi Function ``f(x, u, p) -> xdot`` (disturbances zero), exact (implicit equations
+        solved exactly: symbolically when linear in ``xdot``, else by a Newton root finder with
+        implicit-function derivatives)."""
         if "dynamics" not in self._cache:
-            xd = self._explicit_xdot()
-            if xd is not None:
-                f = ca.Function("dynamics", [self.x, self.u, self.p], [xd],
-                                ["x", "u", "p"], ["xdot"])
-            else:  # nonlinear in xdot: Newton root finder, differentiable by implicit functions
-                G = ca.Function("G", [self.xdot, ca.vertcat(self.x, self.u, self.p)],
-                                [self._residual_expr()])
-                rf = ca.rootfinder("solve_xdot", "newton", G, {"abstol": 1e-14})
-                X = ca.MX.sym("x", self.nx)
-                U = ca.MX.sym("u", self.nu)
-                P = ca.MX.sym("p", self.npar)
-                guess = ca.Function("guess", [self.x, self.u, self.p],
-                                    [ca.substitute(-self._residual_expr(), self.xdot,
-                                                   ca.DM.zeros(self.nx))])
-                xd_mx = rf(guess(X, U, P), ca.vertcat(X, U, P))
-                f = ca.Function("dynamics", [X, U, P], [xd_mx], ["x", "u", "p"], ["xdot"])
-            self._cache["dynamics"] = f
+            self._cache["dynamics"] = self._dynamics_function(False)
         return self._cache["dynamics"]
 
     @property
+    def dynamics_w(self):
+        """CasADi Function ``f(x, u, w, p) -> xdot`` with the disturbances ``w``."""
+        if "dynamics_w" not in self._cache:
+            self._cache["dynamics_w"] = self._dynamics_function(True)
+        return self._cache["dynamics_w"]
+
+    @property
     def outputs_implicit(self):
-        """CasADi Function ``h(xdot, x, u, p) -> y`` (outputs as declared)."""
+        """CasADi Function ``h(xdot, x, u, p) -> y`` (outputs as declared, disturbances zero)."""
         if "outputs_implicit" not in self._cache:
             y = ca.vertcat(*self._outputs) if self._outputs else ca.SX(0, 1)
             self._cache["outputs_implicit"] = ca.Function(
-                "outputs_implicit", [self.xdot, self.x, self.u, self.p], [y],
+                "outputs_implicit", [self.xdot, self.x, self.u, self.p], [self._zero_w(y)],
                 ["xdot", "x", "u", "p"], ["y"])
         return self._cache["outputs_implicit"]
 
     @property
-    def outputs(self):
-        """CasADi Function ``h(x, u, p) -> y`` with the state derivatives eliminated exactly."""
-        if "outputs" not in self._cache:
+    def outputs_implicit_w(self):
+        """CasADi Function ``h(xdot, x, u, w, p) -> y`` with the disturbances ``w``."""
+        if "outputs_implicit_w" not in self._cache:
             y = ca.vertcat(*self._outputs) if self._outputs else ca.SX(0, 1)
-            xd = self._explicit_xdot() if ca.depends_on(y, self.xdot) else self.xdot
-            if xd is not None:
-                y = ca.substitute(y, self.xdot, xd)
-                h = ca.Function("outputs", [self.x, self.u, self.p], [y], ["x", "u", "p"], ["y"])
-            else:
-                X, U, P = (ca.MX.sym(n, k) for n, k in (("x", self.nx), ("u", self.nu), ("p", self.npar)))
-                y = self.outputs_implicit(self.dynamics(X, U, P), X, U, P)
-                h = ca.Function("outputs", [X, U, P], [y], ["x", "u", "p"], ["y"])
-            self._cache["outputs"] = h
+            self._cache["outputs_implicit_w"] = ca.Function(
+                "outputs_implicit_w", [self.xdot, self.x, self.u, self.w, self.p], [y],
+                ["xdot", "x", "u", "w", "p"], ["y"])
+        return self._cache["outputs_implicit_w"]
+
+    def _outputs_function(self, with_w):
+        y = ca.vertcat(*self._outputs) if self._outputs else ca.SX(0, 1)
+        if not with_w:
+            y = self._zero_w(y)
+        args, names = [self.x, self.u, self.p], ["x", "u", "p"]
+        if with_w:
+            args.insert(2, self.w)
+            names.insert(2, "w")
+        name = "outputs_w" if with_w else "outputs"
+        xd = self._explicit_xdot() if ca.depends_on(y, self.xdot) else self.xdot
+        if xd is not None:
+            y = ca.substitute(y, self.xdot, xd if with_w else self._zero_w(xd))
+            return ca.Function(name, args, [y], names, ["y"])
+        syms = [ca.MX.sym(n, a.numel()) for n, a in zip(names, args)]
+        if with_w:
+            X, U, W, P = syms
+            y = self.outputs_implicit_w(self.dynamics_w(X, U, W, P), X, U, W, P)
+        else:
+            X, U, P = syms
+            y = self.outputs_implicit(self.dynamics(X, U, P), X, U, P)
+        return ca.Function(name, syms, [y], names, ["y"])
+
+    @property
+    def outputs(self):
+        """CasADi Function ``h(x, u, p) -> y`` with the state derivatives eliminated exactly
+        (disturbances zero)."""
+        if "outputs" not in self._cache:
+            self._cache["outputs"] = self._outputs_function(False)
         return self._cache["outputs"]
+
+    @property
+    def outputs_w(self):
+        """CasADi Function ``h(x, u, w, p) -> y`` with the disturbances ``w``."""
+        if "outputs_w" not in self._cache:
+            self._cache["outputs_w"] = self._outputs_function(True)
+        return self._cache["outputs_w"]
 
     @property
     def invariants(self):

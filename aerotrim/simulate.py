@@ -1,0 +1,426 @@
+"""Time simulation of any :class:`aerotrim.Model`: ``at.simulate(model, start, t_final, ...)``.
+
+The model's equations ``F(x', x, u, w, p) = 0`` are integrated from a start point with
+
+* ``method="cvodes"`` (default): the exact explicit dynamics ``x' = f(x, u, w, p)`` (implicit
+  equations solved exactly by :attr:`Model.dynamics`), CVODES BDF with tolerance ``tolerance``;
+* ``method="idas"``: the implicit equations as a DAE ``x' = z, 0 = F(z, x, u, w, p)`` (IDAS);
+* ``method="midpoint"``: the implicit mid-point rule on ``F`` with fixed step ``dt`` (second order,
+  A-stable, energy-conserving for a linear undamped structure; for stiff beam models), Newton with
+  the exact Jacobian at every step.
+
+Controls and disturbances are given as numbers, functions of time, or laws of time and state:
+
+* ``controls={"elevator": doublet}`` (others hold the start values), or a law
+  ``controls=lambda t, x: u`` returning the whole control vector (closes a loop; e.g.
+  :func:`state_feedback`);
+* ``disturbances=field`` (an :class:`aerotrim.wind.GustField`, sampled at the model's
+  :attr:`~aerotrim.Model.wind_points` as they move), ``{"wind_down": f}`` or a law of ``(t, x)``.
+
+A function written with CasADi-compatible operations (``casadi.if_else``, arithmetic, the fields of
+:mod:`aerotrim.wind`) is integrated exactly; a function that only accepts numbers is held constant
+over each output interval (zero-order hold, noted in the result).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .errors import InputError, SolveError
+
+__all__ = ["simulate", "SimulationResult", "state_feedback"]
+
+
+@dataclass
+class SimulationResult:
+    """A simulated time history with named signals.
+
+    Attributes
+    ----------
+    t : ndarray (n_t,)
+        Time (s).
+    x, u, w, y : ndarray (n_t, n)
+        States, controls, disturbances and outputs, columns in the model's order.
+    method : str
+        Integration method used.
+    notes : list of str
+        E.g. which inputs were held piecewise constant.
+    """
+
+    model: object
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    y: np.ndarray
+    p: np.ndarray
+    method: str = "cvodes"
+    notes: list = field(default_factory=list)
+
+    def __getitem__(self, name):
+        """Time history (n_t,) of any state, control, disturbance or output by name."""
+        m = self.model
+        kind = m.kind_of(name)
+        if kind == "state":
+            return self.x[:, m.state_index(name)]
+        if kind == "control":
+            return self.u[:, m.control_index(name)]
+        if kind == "disturbance":
+            return self.w[:, m.disturbance_index(name)]
+        if kind == "output":
+            return self.y[:, m.output_index(name)]
+        return np.full(len(self.t), self.p[m.parameter_index(name)])
+
+    state = output = control = disturbance = __getitem__
+
+    @property
+    def names(self):
+        m = self.model
+        return m.state_names + m.control_names + m.disturbance_names + m.output_names
+
+    def to_dict(self):
+        """``{"t": [...], signal: [...], ...}`` of plain lists (JSON-serialisable)."""
+        out = {"kind": "simulation", "model": self.model.name, "method": self.method,
+               "notes": list(self.notes), "t": self.t.tolist()}
+        out.update({n: self[n].tolist() for n in self.names})
+        return out
+
+    def to_table(self):
+        """A pandas DataFrame indexed by time when pandas is installed, else a dict of arrays."""
+        cols = {"t": self.t, **{n: self[n] for n in self.names}}
+        try:
+            import pandas as pd
+        except ImportError:
+            return cols
+        return pd.DataFrame(cols).set_index("t")
+
+    def plot(self, names, file=None):
+        """Plot the named signals against time, one panel each; save to ``file`` if given."""
+        import matplotlib.pyplot as plt
+        names = [names] if isinstance(names, str) else list(names)
+        fig, axes = plt.subplots(len(names), 1, sharex=True, figsize=(7, 1.8 * len(names) + 0.6),
+                                 squeeze=False)
+        for ax, n in zip(axes[:, 0], names):
+            ax.plot(self.t, self[n])
+            ax.set_ylabel(f"{n} [{self.model.signal(n).unit}]")
+            ax.grid(True, alpha=0.3)
+        axes[-1, 0].set_xlabel("t [s]")
+        fig.tight_layout()
+        if file is not None:
+            fig.savefig(file, dpi=120)
+            plt.close(fig)
+        return fig
+
+    def __repr__(self):
+        return (f"SimulationResult({self.model.name!r}: {len(self.t)} samples to "
+                f"t = {self.t[-1]:g} s, {self.method})")
+
+
+def state_feedback(K, op, states=None, controls=None):
+    """A control law ``u = u_op - K (x_s - x_op,s)`` for :func:`simulate`.
+
+    Parameters
+    ----------
+    K : array (n_controls, n_states)
+        Gain (SI units), e.g. from ``control.lqr`` on ``at.linearize(...).statespace(...)``.
+    op : TrimResult
+        Operating point (its model, states and controls).
+    states, controls : list of str, optional
+        Names of the states K multiplies and the controls it drives (default: all).
+    """
+    model = op.model
+    states = list(model.state_names if states is None else states)
+    controls = list(model.control_names if controls is None else controls)
+    K = np.atleast_2d(np.asarray(K, float))
+    if K.shape != (len(controls), len(states)):
+        raise InputError("K", K.shape, f"({len(controls)}, {len(states)}) for controls {controls} "
+                         f"and states {states}")
+    si = [model.state_index(s) for s in states]
+    ci = [model.control_index(c) for c in controls]
+    x0 = np.asarray(op.x, float)
+    u0 = np.asarray(op.u, float)
+
+    def law(t, x):
+        dx = ca.vertcat(*[x[i] - x0[i] for i in si])
+        du = -ca.mtimes(ca.DM(K), dx)
+        u = [u0[j] for j in range(len(u0))]
+        for r, j in enumerate(ci):
+            u[j] = u[j] + du[r]
+        return ca.vertcat(*u)
+
+    return law
+
+
+def _start(model, start, parameters):
+    if hasattr(start, "x") and hasattr(start, "u"):
+        x0, u0 = np.asarray(start.x, float), np.asarray(start.u, float)
+        p = np.asarray(getattr(start, "p", model.parameter_values), float).copy()
+    elif isinstance(start, dict):
+        x0, u0, p = model.state_vector(start), model.control_vector(), model.parameter_values
+    else:
+        x0 = np.asarray(start, float).ravel()
+        u0, p = model.control_vector(), model.parameter_values
+    if x0.shape != (model.nx,):
+        raise InputError("start", x0.shape, f"{model.nx} states of model {model.name}")
+    for k, v in (parameters or {}).items():
+        p[model.parameter_index(k)] = float(v)
+    return x0, u0, p
+
+
+def _callable_expr(fn, T, X, n, what):
+    """SX/MX expression of ``fn(t)`` or ``fn(t, x)``, or None if it only takes numbers."""
+    try:
+        try:
+            out = fn(T, X)
+        except TypeError:
+            out = fn(T)
+        out = ca.MX(out) if not isinstance(out, ca.MX) else out
+        if out.numel() != n:
+            raise InputError(what, out.shape, f"{n} values")
+        return ca.vec(out)
+    except InputError:
+        raise
+    except Exception:
+        return None
+
+
+def _numeric(fn, t, x):
+    try:
+        v = fn(t, x)
+    except TypeError:
+        v = fn(t)
+    return np.array(ca.DM(v) if isinstance(v, (ca.MX, ca.SX, ca.DM)) else v, float).ravel()
+
+
+def _input_vector(model, spec, base, kind, T, X, Y):
+    """``(expression, numeric_fallbacks)`` of the full control or disturbance vector.
+
+    ``numeric_fallbacks`` is a list of ``(indices, fn)`` for inputs held piecewise constant.
+    """
+    names = model.control_names if kind == "control" else model.disturbance_names
+    n = len(names)
+    index = model.control_index if kind == "control" else model.disturbance_index
+    entries = [ca.MX(float(b)) for b in base]
+    fallbacks = []
+    if spec is None:
+        return ca.vertcat(*entries) if n else ca.MX(0, 1), fallbacks
+    if kind == "disturbance" and hasattr(spec, "velocity"):
+        if not model.wind_points:
+            raise InputError("disturbances", type(spec).__name__,
+                             f"a model with wind points (model {model.name} has none)")
+        for pt in model.wind_points:
+            pos = [sgn * _signal_expr(model, s, X, Y) for s, sgn in zip(pt.position, pt.signs)]
+            vel = spec.velocity(T, *pos)
+            for dname, v in zip(pt.disturbances, vel):
+                entries[index(dname)] = entries[index(dname)] + v
+        return ca.vertcat(*entries), fallbacks
+    if callable(spec):
+        e = _callable_expr(spec, T, X, n, kind + "s")
+        if e is not None:
+            return e, fallbacks
+        return ca.vertcat(*entries), [(list(range(n)), spec)]
+    if not isinstance(spec, dict):
+        raise InputError(kind + "s", type(spec).__name__,
+                         "a dict of name -> number or function of t, or a law (t, x) -> vector")
+    for name, v in spec.items():
+        i = index(name)
+        if callable(v):
+            e = _callable_expr(v, T, X, 1, f"{kind} {name}")
+            if e is None:
+                fallbacks.append(([i], v))
+            else:
+                entries[i] = e
+        else:
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise InputError(f"{kind} {name}", v, "a finite number or a function of time")
+            entries[i] = ca.MX(float(v))
+    return ca.vertcat(*entries), fallbacks
+
+
+def _signal_expr(model, name, X, Y):
+    kind = model.kind_of(name)
+    if kind == "state":
+        return X[model.state_index(name)]
+    if kind == "output":
+        return Y[model.output_index(name)]
+    raise InputError("wind point position", name, "a state or output of the model")
+
+
+def simulate(model, start, t_final, *, controls=None, disturbances=None, parameters=None,
+             points=201, method="cvodes", tolerance=1e-8, dt=None):
+    """Simulate ``model`` from ``start`` to ``t_final`` (s).
+
+    Parameters
+    ----------
+    model : Model
+    start : TrimResult, dict or array
+        Start point: a trim (states, controls, parameters), a dict of state values (others
+        nominal) or a state vector.
+    t_final : float
+        End time (s).
+    controls, disturbances
+        See the module docstring. Controls default to the start values, disturbances to zero.
+    parameters : dict, optional
+        Parameter overrides by name.
+    points : int
+        Output samples (including t = 0 and t_final).
+    method : {"cvodes", "idas", "midpoint"}
+    tolerance : float
+        Relative and absolute tolerance (CVODES, IDAS).
+    dt : float, optional
+        Step of the mid-point rule (default: the output spacing).
+
+    Returns
+    -------
+    SimulationResult
+    """
+    if not (isinstance(t_final, (int, float)) and math.isfinite(t_final) and t_final > 0):
+        raise InputError("t_final", t_final, "a positive finite time in s")
+    if not (isinstance(points, int) and 2 <= points <= 10_000_000):
+        raise InputError("points", points, "an integer from 2 to 1e7")
+    if method not in ("cvodes", "idas", "midpoint"):
+        raise InputError("method", method, "'cvodes', 'idas' or 'midpoint'")
+    x0, u0, p = _start(model, start, parameters)
+    times = np.linspace(0.0, float(t_final), points)
+
+    T, X, P = ca.MX.sym("t"), ca.MX.sym("x", model.nx), ca.MX.sym("p", model.npar)
+    w_zero = np.zeros(model.nw)
+    U, u_fb = _input_vector(model, controls, u0, "control", T, X, None)
+    Y0 = model.outputs(X, U, P) if model.nw == 0 else model.outputs_w(X, U, ca.MX(w_zero), P)
+    W, w_fb = _input_vector(model, disturbances, w_zero, "disturbance", T, X, Y0)
+    notes = []
+    if u_fb or w_fb:
+        notes.append("held piecewise constant over each output interval: "
+                     + ", ".join(_fb_names(model, u_fb, "control") + _fb_names(model, w_fb, "disturbance")))
+    # held inputs enter as parameters of the integrator
+    H = ca.MX.sym("held", model.nu + model.nw)
+    U = _apply_held(U, u_fb, H[:model.nu])
+    W = _apply_held(W, w_fb, H[model.nu:])
+    PP = ca.vertcat(P, H)
+    if model.nw == 0:
+        xdot = model.dynamics(X, U, P)
+    else:
+        xdot = model.dynamics_w(X, U, W, P)
+    held = np.zeros(model.nu + model.nw)
+
+    def held_at(t, x):
+        h = held.copy()
+        for idx, fn in u_fb:
+            h[idx] = _numeric(fn, t, x)[: len(idx)] if len(idx) > 1 else _numeric(fn, t, x)[0]
+        for idx, fn in w_fb:
+            h[[model.nu + i for i in idx]] = _numeric(fn, t, x)[: len(idx)]
+        return h
+
+    uw = ca.Function("uw", [T, X, PP], [U, W])
+    if method == "midpoint":
+        xs = _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at)
+    else:
+        # a step never spans more than an output interval or a tenth of a discrete gust, so
+        # the integrator cannot step over an input that starts from a steady state
+        max_step = float(times[1] - times[0])
+        if hasattr(disturbances, "duration") and not isinstance(disturbances, dict):
+            max_step = min(max_step, float(disturbances.duration) / 10)
+        opts = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 200000,
+                "max_step_size": max_step}
+        if method == "cvodes":
+            dae = {"t": T, "x": X, "p": PP, "ode": xdot}
+        else:
+            Z = ca.MX.sym("z", model.nx)
+            F = model.residual_w(Z, X, U, W, P) if model.nw else model.residual(Z, X, U, P)
+            dae = {"t": T, "x": X, "z": Z, "p": PP, "ode": Z, "alg": F}
+        xs = [x0]
+        x = x0
+        if not (u_fb or w_fb):
+            integ = ca.integrator("sim", method, dae, 0.0, list(times[1:]), opts)
+            args = {"x0": x0, "p": np.concatenate([p, held])}
+            if method == "idas":
+                args["z0"] = np.array(model.dynamics(x0, u0, p)).ravel() if model.nw == 0 else \
+                    np.array(model.dynamics_w(x0, u0, w_zero, p)).ravel()
+            try:
+                r = integ(**args)
+            except RuntimeError as exc:
+                raise SolveError("simulation", f"{method} failure", [str(exc).splitlines()[0]]) from None
+            xs = [x0] + list(np.array(r["xf"]).T)
+        else:
+            for k in range(points - 1):
+                integ = ca.integrator("sim", method, dae, float(times[k]), [float(times[k + 1])], opts)
+                h = held_at(0.5 * (times[k] + times[k + 1]), x)
+                try:
+                    r = integ(x0=x, p=np.concatenate([p, h]))
+                except RuntimeError as exc:
+                    raise SolveError("simulation", f"{method} failure at t = {times[k]:g} s",
+                                     [str(exc).splitlines()[0]]) from None
+                x = np.array(r["xf"]).ravel()
+                xs.append(x)
+    Xs = np.array(xs)
+    Us, Ws, Ys = [], [], []
+    hfun = model.outputs if model.nw == 0 else model.outputs_w
+    for k, (t, x) in enumerate(zip(times, Xs)):
+        h = held_at(t, x) if (u_fb or w_fb) else held
+        u, w = (np.array(v).ravel() for v in uw(t, x, np.concatenate([p, h])))
+        y = hfun(x, u, p) if model.nw == 0 else hfun(x, u, w, p)
+        Us.append(u), Ws.append(w), Ys.append(np.array(y).ravel())
+    res = SimulationResult(model, times, Xs, np.array(Us).reshape(points, model.nu),
+                           np.array(Ws).reshape(points, model.nw),
+                           np.array(Ys).reshape(points, model.ny), p, method, notes)
+    if not np.all(np.isfinite(Xs)):
+        raise SolveError("simulation", "non-finite states", [repr(res)])
+    return res
+
+
+def _fb_names(model, fbs, kind):
+    names = model.control_names if kind == "control" else model.disturbance_names
+    return [names[i] for idx, _ in fbs for i in idx]
+
+
+def _apply_held(vec, fbs, H):
+    if not fbs:
+        return vec
+    entries = ca.vertsplit(vec)
+    for idx, _ in fbs:
+        for i in idx:
+            entries[i] = H[i]
+    return ca.vertcat(*entries)
+
+
+def _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at):
+    """Implicit mid-point rule with Newton steps; inputs evaluated at the step mid-time with the
+    state of the step start (explicit in the control law)."""
+    span = times[-1] - times[0]
+    dt = float(dt) if dt is not None else float(times[1] - times[0])
+    if not (math.isfinite(dt) and dt > 0):
+        raise InputError("dt", dt, "a positive step in s")
+    n_steps = max(int(math.ceil(span / dt - 1e-9)), 1)
+    h = span / n_steps
+    x1 = ca.SX.sym("x1", model.nx)
+    xa = ca.SX.sym("x0", model.nx)
+    ua, wa, pa = ca.SX.sym("u", model.nu), ca.SX.sym("w", model.nw), ca.SX.sym("p", model.npar)
+    G = (model.residual_w((x1 - xa) / h, 0.5 * (xa + x1), ua, wa, pa) if model.nw
+         else model.residual((x1 - xa) / h, 0.5 * (xa + x1), ua, pa))
+    step = ca.rootfinder("midpoint", "newton", ca.Function("g", [x1, ca.vertcat(xa, ua, wa, pa)], [G]),
+                         {"abstol": 1e-12, "max_iter": 50})
+    uw = ca.Function("uw_mid", [T, X, PP], [U, W])
+    x = np.asarray(x0, float)
+    t = times[0]
+    out, k_out = [x.copy()], 1
+    grid = times[0] + h * np.arange(n_steps + 1)
+    states = [x.copy()]
+    for k in range(n_steps):
+        tm = grid[k] + 0.5 * h
+        hv = held_at(tm, x)
+        u, w = (np.array(v).ravel() for v in uw(tm, x, np.concatenate([p, hv])))
+        try:
+            x = np.array(step(x, np.concatenate([x, u, w, p]))).ravel()
+        except RuntimeError as exc:
+            raise SolveError("simulation", f"mid-point Newton failure at t = {tm:g} s",
+                             [str(exc).splitlines()[0]]) from None
+        states.append(x.copy())
+    states = np.array(states)
+    # output samples: linear interpolation of the step states onto the output grid
+    return np.array([np.array([np.interp(tt, grid, states[:, i]) for i in range(model.nx)])
+                     for tt in times])
