@@ -1,14 +1,31 @@
-"""Nonlinear trim as an Ipopt problem with exact derivatives.
+"""Nonlinear trim: Newton on the exact Jacobian for square trims, Ipopt where bounds need it.
 
 Unknowns are the state derivatives ``xdot``, the states ``x``, the controls ``u`` and any freed
 parameters. Constraints are the model's own equations ``F(xdot, x, u, p) = 0``, its invariants
 (quaternion norm), the condition's equations (e.g. ``airspeed = V``, ``der_q = 0``) and any user
 equations. Bounds come from the controls' limits and the outputs' operating limits (e.g. stall
-``alpha_max``). CasADi provides the exact Jacobian and Hessian of the Lagrangian.
+``alpha_max``). CasADi provides every derivative exactly.
+
+Build once, solve many: the symbolic problem is built once per model and *structure* (which
+equations, which variables are fixed, which parameters are freed, which user equations) with every
+number that a flight condition or the user sets -- the parameter vector, the fixed values (altitude,
+heading, a held throttle) and the condition's targets (speed, climb rate, bank angle, load factor) --
+as numeric parameters ``theta``. The built problem is cached on the model (``model._cache``, dropped
+whenever the model changes), so repeated trims, sweeps and continuation skip the build.
+
+Solution strategy, per call:
+
+1. square system (as many equations as unknowns): Newton on the exact sparse Jacobian (CasADi
+   ``rootfinder``, compiled loop; a line-search chord Newton of :mod:`aerotrim.numerics` when the full
+   steps fail). The root is accepted when every residual is below ``tol`` and it lies within every
+   variable bound and output limit;
+2. otherwise (not square, no convergence, or a bound or limit violated at the root): Ipopt with the
+   exact Jacobian and Hessian, on the same cached problem, from the same initial guess.
 
 A trim that cannot be met raises :class:`aerotrim.TrimError` naming Ipopt's status, the active
 bounds and the largest residuals; a returned :class:`TrimResult` always satisfies every equation to
-``tol`` (default 1e-10).
+``tol`` (default 1e-10). Warm start: ``trim(..., guess=previous_result)``; :func:`trim_sweep` trims a
+sequence of conditions by continuation.
 """
 
 from __future__ import annotations
@@ -22,8 +39,12 @@ import numpy as np
 
 from .conditions import Condition, Equilibrium
 from .errors import InputError, TrimError
+from .numerics import Buffered, SquareNewton
 
-__all__ = ["TrimProblem", "TrimResult", "trim"]
+__all__ = ["TrimProblem", "TrimResult", "trim", "trim_sweep"]
+
+_CACHE_KEY = "trim_problems"     # model._cache entry: {structure key: _Compiled}
+_MAX_CACHED = 64                 # structures kept per model (oldest dropped first)
 
 _IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
           "ipopt.tol": 1e-12, "ipopt.constr_viol_tol": 1e-11, "ipopt.max_iter": 200}
@@ -58,11 +79,16 @@ class TrimResult:
         Every equation's residual by name (model equations ``eq_<state>``, invariants,
         condition and user equations).
     status : str
-        Ipopt's ``return_status``.
+        Ipopt's ``return_status``; ``"Solve_Succeeded"`` for a Newton solve.
     iterations : int
-        Ipopt iterations.
+        Iterations of the solver that produced the trim (Newton steps or Ipopt iterations).
     solve_time : float
-        Wall time of the solve (s).
+        Wall time of the numerical solve (s), without the problem set-up.
+    free_parameters : list of str
+        Names of the parameters trimmed as unknowns.
+    solver : str
+        ``"newton"`` (compiled full Newton), ``"newton-ls"`` (line-search chord Newton) or
+        ``"ipopt"``.
     """
 
     model: object
@@ -76,6 +102,7 @@ class TrimResult:
     iterations: int
     solve_time: float
     free_parameters: list = field(default_factory=list)
+    solver: str = "ipopt"
 
     @property
     def states(self):
@@ -154,7 +181,9 @@ class TrimProblem:
         self._equations = dict(self.condition.targets(model))  # name -> (kind, name, value)
         self._user = []                                         # (name, fn(xdot, x, u, p))
         self._free_params = {}                                  # name -> (lower, upper)
-        self._guess = dict(self.condition.guess(model))
+        self._guess = dict(self.condition.guess(model))         # the condition's guesses
+        self._user_guess = {}                                   # guesses given by the user
+        self._warm = None                                       # (xdot, x, u, p) to start from
 
     def fix(self, name, value):
         """Hold a state, control or parameter at ``value`` (SI units)."""
@@ -198,49 +227,65 @@ class TrimProblem:
 
     def guess(self, **values):
         """Initial guesses for states, controls and freed parameters by name."""
-        self._guess.update({k: float(v) for k, v in values.items()})
+        self._user_guess.update({k: float(v) for k, v in values.items()})
+        return self
+
+    def warm_start(self, result):
+        """Start the solve from a previous :class:`TrimResult` of the same model (continuation).
+
+        The condition's own guesses are replaced; guesses given by name with :meth:`guess` and the
+        fixed values still take precedence.
+        """
+        m = self.model
+        if not isinstance(result, TrimResult):
+            raise InputError("guess", type(result).__name__, "a dict of guesses or a TrimResult")
+        if (len(result.x), len(result.u), len(result.p)) != (m.nx, m.nu, m.npar):
+            raise InputError("guess", f"trim of '{result.model.name}'",
+                             f"a trim of a model with the states, controls and parameters of '{m.name}'")
+        self._warm = (np.asarray(result.xdot, float), np.asarray(result.x, float),
+                      np.asarray(result.u, float), np.asarray(result.p, float))
         return self
 
     # -------------------------------------------------------------- assembly and solve
-    def _build(self):
+    def _structure(self, fixed_mask):
+        """The cached compiled problem of this structure (built on first use)."""
         m = self.model
-        nx, nu = m.nx, m.nu
+        free = tuple(self._free_params)
+        eqs = tuple((k, kind, name) for k, (kind, name, _) in self._equations.items())
+        user = tuple(self._user)
+        key = (eqs, fixed_mask.tobytes(), free, user)
+        cache = m._cache.get(_CACHE_KEY)
+        if cache is None:
+            cache = m._cache[_CACHE_KEY] = {}
+        comp = cache.get(key)
+        if comp is None:
+            if len(cache) >= _MAX_CACHED:
+                del cache[next(iter(cache))]
+            comp = cache[key] = _Compiled(m, eqs, np.flatnonzero(fixed_mask), free, user)
+        return comp
+
+    def _build(self):
+        """Symbolic problem in the full unknown vector (kept for benchmarks and inspection).
+
+        Returns ``(z, g, f, labels, n_eq, ineq, free)``: the SX unknowns ``(xdot, x, u, p_free)``,
+        the constraint vector (``n_eq`` equations, then the limited outputs ``ineq``), the
+        objective, the constraint labels and the freed parameter names, with this problem's numbers
+        (parameters, targets) substituted.
+        """
+        m = self.model
         free = list(self._free_params)
-        XD, X, U = ca.SX.sym("xdot", nx), ca.SX.sym("x", nx), ca.SX.sym("u", nu)
-        PF = ca.SX.sym("p_free", len(free))
-        P = ca.SX(ca.DM(self.p))
-        for j, n in enumerate(free):
-            P[m.parameter_index(n)] = PF[j]
-        labels, g = [], []
-        res = m.residual(XD, X, U, P)
-        labels += [f"eq_{s}" for s in m.state_names]
-        g.append(res)
-        inv = m.invariants(X)
-        labels += m.invariant_names
-        g.append(inv)
-        cond = self._condition_view()
-        for name, e in cond.equations(m, XD, X, U, P):
-            labels.append(name)
-            g.append(e)
-        for name, fn in self._user:
-            labels.append(name)
-            g.append(ca.vec(fn(XD, X, U, P)))
-        n_eq = len(labels)
-        # operating limits of outputs as inequalities
-        y = m.outputs_implicit(XD, X, U, P)
-        ineq = [(o.name, i, o.lower, o.upper) for i, o in enumerate(m.output_signals)
-                if math.isfinite(o.lower) or math.isfinite(o.upper)]
-        for name, i, lo, hi in ineq:
-            labels.append(f"limit_{name}")
-            g.append(y[i])
-        z = ca.vertcat(XD, X, U, PF)
-        gvec = ca.vertcat(*g)
-        # objective: tiny regularisation so an under-determined problem still has a unique answer;
-        # a square trim is unaffected (its solution set is isolated)
-        scale_u = np.array([max(abs(c.upper - c.lower), 1.0) if math.isfinite(c.upper - c.lower)
-                            else 1.0 for c in m.controls])
-        f = 1e-8 * ca.sumsqr((U - ca.DM(m.control_vector())) / ca.DM(scale_u))
-        return z, gvec, f, labels, n_eq, ineq, free
+        nz = 2 * m.nx + m.nu + len(free)
+        z = ca.SX.sym("z", nz)
+        comp = self._structure(np.zeros(nz, bool))
+        theta = self._theta(comp, np.zeros(0))
+        g = ca.vertcat(*comp.post.call([z, ca.DM(theta)]))
+        f = comp.objective(z[2 * m.nx:2 * m.nx + m.nu])
+        return z, g, f, list(comp.labels), comp.n_eq, list(comp.ineq), free
+
+    def _theta(self, comp, fixed_values):
+        """Numeric parameters of the compiled problem: ``(p, fixed values, condition targets)``."""
+        eq = self._equations
+        return np.concatenate([self.p, fixed_values, [eq[k][2] for k, _, _ in comp.eqs]])
 
     def _condition_view(self):
         """The condition with the user's dropped/added output equations applied."""
@@ -256,10 +301,7 @@ class TrimProblem:
         nx, nu = m.nx, m.nu
         lb = np.full(2 * nx + nu + len(free), -np.inf)
         ub = np.full_like(lb, np.inf)
-        for i, s in enumerate(m.states):
-            lb[nx + i], ub[nx + i] = s.lower, s.upper
-        for i, c in enumerate(m.controls):
-            lb[2 * nx + i], ub[2 * nx + i] = c.lower, c.upper
+        lb[nx:2 * nx + nu], ub[nx:2 * nx + nu] = _variable_bounds(m)
         for j, n in enumerate(free):
             lb[2 * nx + nu + j], ub[2 * nx + nu + j] = self._free_params[n]
         for name, val in self._fixed.items():
@@ -272,51 +314,110 @@ class TrimProblem:
 
     def _initial(self, free):
         m = self.model
-        x0 = m.state_vector()
-        u0 = m.control_vector()
-        for k, v in {**self._guess, **self._fixed}.items():
+        warm = getattr(self, "_warm", None)
+        if warm is None:
+            xd0, x0, u0 = np.zeros(m.nx), m.state_vector(), m.control_vector()
+            pw, guesses = self.p, {**self._guess, **self._user_guess, **self._fixed}
+        else:
+            xd0, x0, u0, pw = (a.copy() for a in warm)
+            guesses = {**self._user_guess, **self._fixed}
+        for k, v in guesses.items():
             kind = m.kind_of(k)
             if kind == "state":
                 x0[m.state_index(k)] = v
             elif kind == "control":
                 u0[m.control_index(k)] = v
-        pf0 = [self._guess.get(n, self.p[m.parameter_index(n)]) for n in free]
-        xd0 = np.zeros(m.nx)
+        pf0 = [self._user_guess.get(n, self._guess.get(n, pw[m.parameter_index(n)])) for n in free]
         return np.concatenate([xd0, x0, u0, pf0])
 
-    def solve(self, tol=1e-10, options=None):
-        """Solve with Ipopt; return a :class:`TrimResult` or raise :class:`TrimError`."""
+    def solve(self, tol=1e-10, options=None, method="auto"):
+        """Solve; return a :class:`TrimResult` or raise :class:`TrimError`.
+
+        Parameters
+        ----------
+        tol : float
+            Largest admissible equation residual of the result (in each equation's units).
+        options : dict, optional
+            Ipopt options (``"ipopt.max_iter"`` etc.) overriding aerotrim's defaults.
+        method : {"auto", "newton", "ipopt"}
+            ``"auto"``: Newton on the exact Jacobian when the trim is square and its root lies within
+            the bounds, else Ipopt. ``"newton"``: Newton only (raises :class:`TrimError` when it
+            fails or violates a bound). ``"ipopt"``: Ipopt only (the pre-cache behaviour).
+        """
+        if method not in ("auto", "newton", "ipopt"):
+            raise InputError("method", method, '"auto", "newton" or "ipopt"')
         m = self.model
-        z, g, f, labels, n_eq, ineq, free = self._build()
+        free = list(self._free_params)
         lbx, ubx = self._bounds(free)
-        n_unknown = int(np.sum(lbx < ubx))
-        lbg = np.concatenate([np.zeros(n_eq), [lo for *_, lo, _ in ineq]])
-        ubg = np.concatenate([np.zeros(n_eq), [hi for *_, hi in ineq]])
-        opts = dict(_IPOPT)
-        opts.update(options or {})
-        solver = ca.nlpsol("trim", "ipopt", {"x": z, "f": f, "g": g}, opts)
+        fixed = lbx == ubx
+        comp = self._structure(fixed)
         z0 = np.clip(self._initial(free), lbx, ubx)
+        theta = self._theta(comp, lbx[fixed])
+        fi = comp.free_idx
+        zf0, lbf, ubf = z0[fi], lbx[fi], ubx[fi]
+        what = f"trim of '{m.name}' ({self.condition.describe()})"
+        note = None
+        if method != "ipopt":
+            if not comp.square:
+                note = (f"Newton not applicable: {comp.n_eq} equations for {len(fi)} unknowns")
+            else:
+                newton = comp.newton            # built on first use, outside the timing
+                t0 = time.perf_counter()
+                r = newton.solve(zf0, theta, tol)
+                solver = "newton"
+                if not r.converged:
+                    first = r.message
+                    r = newton.solve_damped(zf0, theta, tol)
+                    solver = "newton-ls"
+                    if not r.converged:
+                        note = f"Newton (exact Jacobian) failed: {first}; {r.message}"
+                if r.converged:
+                    g_eq, g_in = comp.post_fast(r.z, theta)
+                    elapsed = time.perf_counter() - t0
+                    viol = comp.violations(r.z, g_in, lbf, ubf)
+                    if not viol and float(np.max(np.abs(g_eq), initial=0.0)) <= tol:
+                        return self._result(comp, r.z, g_eq, lbx, "Solve_Succeeded", r.iterations,
+                                            elapsed, free, solver)
+                    note = ("Newton root (exact Jacobian) outside the bounds: " + ", ".join(viol)
+                            if viol else "Newton root residual above tol")
+            if method == "newton":
+                raise TrimError(what, "Newton_Failed", [note])
+        solver = comp.ipopt(options)           # built on first use, outside the timing
+        lbg = np.concatenate([np.zeros(comp.n_eq), comp.ineq_lo])
+        ubg = np.concatenate([np.zeros(comp.n_eq), comp.ineq_hi])
         t0 = time.perf_counter()
-        sol = solver(x0=z0, lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        sol = solver(x0=zf0, p=theta, lbx=lbf, ubx=ubf, lbg=lbg, ubg=ubg)
         elapsed = time.perf_counter() - t0
         stats = solver.stats()
         status = stats.get("return_status", "unknown")
-        zs = np.array(sol["x"]).ravel()
-        gs = np.array(sol["g"]).ravel()
-        nx, nu = m.nx, m.nu
-        res = dict(zip(labels[:n_eq], gs[:n_eq]))
+        zs = np.asarray(sol["x"]).ravel()
+        gs = np.asarray(sol["g"]).ravel()
+        n_eq, ineq = comp.n_eq, comp.ineq
         max_res = float(np.max(np.abs(gs[:n_eq]))) if n_eq else 0.0
-        ineq_viol = [(labels[n_eq + j], gs[n_eq + j], lo, hi) for j, (_, _, lo, hi) in enumerate(ineq)
+        ineq_viol = [j for j, (_, _, lo, hi) in enumerate(ineq)
                      if gs[n_eq + j] < lo - tol or gs[n_eq + j] > hi + tol]
         if status not in _SUCCESS or max_res > tol or ineq_viol:
-            raise TrimError(f"trim of '{m.name}' ({self.condition.describe()})", status,
-                            self._diagnose(status, zs, gs, labels, n_eq, ineq, lbx, ubx, free,
-                                           n_eq, n_unknown, tol))
+            zfull = lbx.copy()
+            zfull[fi] = zs
+            diag = self._diagnose(status, zfull, gs, comp.labels, n_eq, ineq, lbx, ubx, free,
+                                  n_eq, len(fi), tol)
+            if note:
+                diag.append(note)
+            raise TrimError(what, status, diag)
+        return self._result(comp, zs, gs[:n_eq], lbx, status, int(stats.get("iter_count", -1)),
+                            elapsed, free, "ipopt")
+
+    def _result(self, comp, zf, g_eq, lbx, status, iterations, elapsed, free, solver):
+        m = self.model
+        nx, nu = m.nx, m.nu
+        z = lbx.copy()
+        z[comp.free_idx] = zf
         p = self.p.copy()
         for j, n in enumerate(free):
-            p[m.parameter_index(n)] = zs[2 * nx + nu + j]
-        return TrimResult(m, self.condition, zs[nx:2 * nx], zs[2 * nx:2 * nx + nu], p, zs[:nx],
-                          res, status, int(stats.get("iter_count", -1)), elapsed, free)
+            p[m.parameter_index(n)] = z[2 * nx + nu + j]
+        res = dict(zip(comp.labels[:comp.n_eq], g_eq.tolist()))
+        return TrimResult(m, self.condition, z[nx:2 * nx], z[2 * nx:2 * nx + nu], p, z[:nx], res,
+                          status, iterations, elapsed, free, solver)
 
     def _diagnose(self, status, z, g, labels, n_eq, ineq, lbx, ubx, free, _n, n_unknown, tol):
         m = self.model
@@ -348,8 +449,12 @@ class TrimProblem:
 
 
 def trim(model, condition=None, *, fix=None, free=None, constraints=None, guess=None,
-         parameters=None, tol=1e-10, options=None):
-    """Trim ``model`` at ``condition`` (default: static equilibrium) with exact-derivative Ipopt.
+         parameters=None, tol=1e-10, options=None, method="auto"):
+    """Trim ``model`` at ``condition`` (default: static equilibrium) with exact derivatives.
+
+    Square trims are solved by Newton on the exact Jacobian of a problem built once per model and
+    structure and cached on the model (repeated calls only solve); Ipopt takes over where bounds or
+    extra conditions need it (see the module docstring).
 
     Parameters
     ----------
@@ -363,12 +468,16 @@ def trim(model, condition=None, *, fix=None, free=None, constraints=None, guess=
         Parameters to release, condition states to unfix, or condition equations to drop.
     constraints : dict, optional
         Extra equations ``output_or_state = value``.
-    guess : dict, optional
-        Initial guesses by name.
+    guess : dict or TrimResult, optional
+        Initial guesses by name, or a previous trim of the same model to start from (warm start).
     parameters : dict, optional
         Parameter values overriding the model defaults.
     tol : float
         Largest admissible equation residual of the result.
+    options : dict, optional
+        Ipopt options overriding aerotrim's defaults.
+    method : {"auto", "newton", "ipopt"}
+        Solver choice; see :meth:`TrimProblem.solve`.
 
     Returns
     -------
@@ -386,6 +495,167 @@ def trim(model, condition=None, *, fix=None, free=None, constraints=None, guess=
         tp.free(k)
     for k, v in (constraints or {}).items():
         tp.subject_to(k, v)
-    if guess:
+    if isinstance(guess, TrimResult):
+        tp.warm_start(guess)
+    elif guess:
         tp.guess(**guess)
-    return tp.solve(tol=tol, options=options)
+    return tp.solve(tol=tol, options=options, method=method)
+
+
+def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, guess=None,
+               parameters=None, tol=1e-10, options=None, method="auto", predictor=True):
+    """Trim ``model`` at each of ``conditions`` in turn by continuation.
+
+    Each trim starts from the previous one (the first from ``guess`` or the condition's own guess);
+    with ``predictor`` and two previous trims of the same structure, from their secant
+    extrapolation to the new condition's targets. All trims share one cached problem, so only
+    the first of a structure pays for the build.
+
+    Parameters
+    ----------
+    conditions : iterable of Condition
+        E.g. ``[LevelFlight(speed=v) for v in speeds]`` (speeds in m/s).
+    predictor : bool
+        Extrapolate the start point linearly in the condition targets (secant predictor).
+    fix, free, constraints, guess, parameters, tol, options, method
+        As in :func:`trim`, applied to every condition.
+
+    Returns
+    -------
+    list of TrimResult
+
+    Raises
+    ------
+    TrimError
+        At the first condition that cannot be trimmed (the message names it).
+    """
+    out, history = [], []           # history: (theta, (xdot, x, u, p)) of the last two trims
+    start = guess
+    for cond in conditions:
+        tp = TrimProblem(model, cond, parameters)
+        for k, v in (fix or {}).items():
+            tp.fix(k, v)
+        for k in free or ():
+            tp.free(k)
+        for k, v in (constraints or {}).items():
+            tp.subject_to(k, v)
+        if isinstance(start, TrimResult):
+            tp.warm_start(start)
+        elif start:
+            tp.guess(**start)
+        theta = np.concatenate([tp.p, [v for _, _, v in tp._equations.values()],
+                                [tp._fixed[k] for k in sorted(tp._fixed)]])
+        if predictor and len(history) == 2 and all(len(h[0]) == len(theta) for h in history):
+            (t0, v0), (t1, v1) = history
+            d = t1 - t0
+            dd = float(d @ d)
+            if dd > 0:
+                s = float((theta - t1) @ d) / dd
+                tp._warm = tuple(b + s * (b - a) for a, b in zip(v0, v1))
+        op = tp.solve(tol=tol, options=options, method=method)
+        out.append(op)
+        history = (history + [(theta, (op.xdot, op.x, op.u, op.p))])[-2:]
+        start = op
+    return out
+
+
+def _variable_bounds(model):
+    """Lower and upper bounds of the states then the controls (cached on the model)."""
+    b = model._cache.get("trim_bounds")
+    if b is None:
+        sig = model.states + model.controls
+        b = model._cache["trim_bounds"] = (np.array([s.lower for s in sig], float),
+                                           np.array([s.upper for s in sig], float))
+    return b
+
+
+class _Compiled:
+    """A trim structure built once: equations in the free unknowns with numeric parameters
+    ``theta = (p, fixed values, condition targets)``, the Newton solver of the square system and
+    (on first need) the Ipopt solver of the bounded problem."""
+
+    def __init__(self, model, eqs, fixed_idx, free, user):
+        m = model
+        nx, nu = m.nx, m.nu
+        nz = 2 * nx + nu + len(free)
+        self.eqs = eqs
+        mask = np.ones(nz, bool)
+        mask[fixed_idx] = False
+        self.free_idx = np.flatnonzero(mask)
+        ZF = ca.SX.sym("z", len(self.free_idx))
+        P = ca.SX.sym("p", m.npar)
+        ZC = ca.SX.sym("z_fixed", len(fixed_idx))
+        T = ca.SX.sym("target", len(eqs))
+        self.theta = ca.vertcat(P, ZC, T)
+        entries = [None] * nz
+        for k, i in enumerate(self.free_idx):
+            entries[i] = ZF[k]
+        for k, i in enumerate(fixed_idx):
+            entries[i] = ZC[k]
+        z = ca.vertcat(*entries) if nz else ca.SX(0, 1)
+        XD, X, U, PF = z[:nx], z[nx:2 * nx], z[2 * nx:2 * nx + nu], z[2 * nx + nu:]
+        Pe = ca.SX(P)
+        for j, n in enumerate(free):
+            Pe[m.parameter_index(n)] = PF[j]
+        y = m.outputs_implicit(XD, X, U, Pe)
+        labels = [f"eq_{s}" for s in m.state_names] + m.invariant_names
+        g = [m.residual(XD, X, U, Pe), m.invariants(X)]
+        for k, (key, kind, name) in enumerate(eqs):
+            labels.append(key)
+            g.append((XD[m.state_index(name)] if kind == "der" else y[m.output_index(name)]) - T[k])
+        for name, fn in user:
+            labels.append(name)
+            g.append(ca.vec(fn(XD, X, U, Pe)))
+        g_eq = ca.vertcat(*g)
+        self.n_eq = g_eq.numel()
+        labels = labels[:len(labels)] if len(labels) == self.n_eq else \
+            labels + [f"user_{i}" for i in range(self.n_eq - len(labels))]
+        self.ineq = [(o.name, i, o.lower, o.upper) for i, o in enumerate(m.output_signals)
+                     if math.isfinite(o.lower) or math.isfinite(o.upper)]
+        g_in = ca.vertcat(*[y[i] for _, i, _, _ in self.ineq]) if self.ineq else ca.SX(0, 1)
+        self.labels = labels + [f"limit_{n}" for n, *_ in self.ineq]
+        self.ineq_lo = np.array([lo for *_, lo, _ in self.ineq], float)
+        self.ineq_hi = np.array([hi for *_, hi in self.ineq], float)
+        self.post = ca.Function("trim_residuals", [ZF, self.theta], [g_eq, g_in])
+        self.post_fast = Buffered(self.post)
+        # objective: tiny regularisation so an under-determined problem still has a unique answer;
+        # a square trim is unaffected (its solution set is isolated)
+        scale_u = np.array([max(abs(c.upper - c.lower), 1.0) if math.isfinite(c.upper - c.lower)
+                            else 1.0 for c in m.controls])
+        u_nom = ca.DM(m.control_vector())
+        self.objective = lambda u: 1e-8 * ca.sumsqr((u - u_nom) / ca.DM(scale_u))
+        self._zf, self._g_eq, self._g = ZF, g_eq, ca.vertcat(g_eq, g_in)
+        self._f = self.objective(U)
+        self.square = self.n_eq == len(self.free_idx)
+        self._newton = None
+        self._ipopt = {}
+        self._names = None
+
+    @property
+    def newton(self):
+        """The :class:`aerotrim.numerics.SquareNewton` of the square system (built on first use)."""
+        if self._newton is None:
+            self._newton = SquareNewton(self._zf, self.theta, self._g_eq, tol=1e-12, max_iter=30)
+        return self._newton
+
+    def ipopt(self, options=None):
+        """The Ipopt solver (``x`` = free unknowns, ``p`` = theta), built once per option set."""
+        key = repr(sorted((options or {}).items()))
+        s = self._ipopt.get(key)
+        if s is None:
+            opts = dict(_IPOPT)
+            opts.update(options or {})
+            s = self._ipopt[key] = ca.nlpsol("trim", "ipopt", {"x": self._zf, "p": self.theta,
+                                                               "f": self._f, "g": self._g}, opts)
+        return s
+
+    def violations(self, zf, g_in, lbf, ubf):
+        """Bounds and output limits violated at ``zf`` (empty list when within all of them)."""
+        out = []
+        bad = np.flatnonzero((zf < lbf) | (zf > ubf))
+        for k in bad:
+            out.append(f"unknown {int(self.free_idx[k])} = {zf[k]:.6g} not in [{lbf[k]:.6g}, {ubf[k]:.6g}]")
+        for j, (name, _, lo, hi) in enumerate(self.ineq):
+            if not lo <= g_in[j] <= hi:
+                out.append(f"{name} = {g_in[j]:.6g} not in [{lo:.6g}, {hi:.6g}]")
+        return out

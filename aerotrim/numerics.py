@@ -1,0 +1,205 @@
+"""Newton solvers for small square nonlinear systems ``g(z, theta) = 0`` with exact Jacobians.
+
+Two solvers share one compiled CasADi residual ``g(z, theta)`` (``z`` the unknowns, ``theta``
+numeric parameters that change from solve to solve without a rebuild):
+
+* :class:`SquareNewton.solve` -- CasADi's ``rootfinder`` ("fast_newton"): full Newton steps on the
+  exact sparse Jacobian, every iteration in compiled code, called through preallocated buffers (one
+  ~20 us call per solve for a 24-unknown aircraft trim). Fast near a root.
+* :class:`SquareNewton.solve_damped` -- a globalised Newton in Python: exact first Jacobian, reused
+  (chord Newton) while it keeps contracting the residual, refreshed otherwise, with a backtracking
+  (Armijo) line search on ``0.5 |g|^2`` and a clear failure message. The fallback when the full
+  steps diverge.
+
+Neither imposes bounds: the caller checks the bounds at the root and falls back to an
+inequality-aware solver (Ipopt) when one is violated.
+
+Thread note: a dense LU of the Jacobians met here (tens of unknowns) takes ~10 us and OpenBLAS does not
+thread it, while entering and leaving ``threadpoolctl.threadpool_limits(1)`` costs ~0.3 ms on this
+machine, so the solvers do not limit BLAS threads themselves (measured 2026-12, see
+``benchmarks/trim.py``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+__all__ = ["Buffered", "NewtonResult", "SquareNewton"]
+
+
+@dataclass
+class NewtonResult:
+    """Outcome of a Newton solve.
+
+    Attributes
+    ----------
+    z : ndarray
+        Last iterate (the root when ``converged``).
+    residual : ndarray
+        ``g(z, theta)`` at the last iterate.
+    iterations : int
+        Newton iterations (steps taken).
+    jacobians : int
+        Jacobian evaluations (equal to ``iterations`` for full Newton; fewer for chord steps).
+    converged : bool
+        ``max |g| <= tol`` with every entry finite.
+    message : str
+        Empty when converged, else why not (divergence, singular Jacobian, NaN, iteration limit).
+    """
+
+    z: np.ndarray
+    residual: np.ndarray
+    iterations: int
+    jacobians: int
+    converged: bool
+    message: str = ""
+
+    @property
+    def max_residual(self):
+        """Largest absolute residual (inf when any residual is not finite)."""
+        r = self.residual
+        if r.size == 0:
+            return 0.0
+        return float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else math.inf
+
+
+class Buffered:
+    """A CasADi Function called on preallocated numpy buffers (no DM conversion per call).
+
+    Converting numpy arrays to CasADi ``DM`` costs ~15 us per argument; evaluating a small compiled
+    Function through its buffer costs ~1-2 us. Not re-entrant: one evaluation at a time.
+    """
+
+    def __init__(self, fun):
+        self.fun = fun
+        self.args = [np.zeros(fun.nnz_in(i)) for i in range(fun.n_in())]
+        self.res = [np.zeros(fun.nnz_out(i)) for i in range(fun.n_out())]
+        self._buf, self._trigger = fun.buffer()
+        for i, a in enumerate(self.args):
+            self._buf.set_arg(i, memoryview(a))
+        for i, r in enumerate(self.res):
+            self._buf.set_res(i, memoryview(r))
+
+    def __call__(self, *args):
+        """Evaluate at ``args`` (dense vectors); returns copies of the (dense) outputs."""
+        for a, v in zip(self.args, args):
+            a[:] = v
+        self._trigger()
+        return [r.copy() for r in self.res]
+
+    def stats(self):
+        """The Function's statistics of the last buffered evaluation."""
+        return self._buf.stats()
+
+
+class SquareNewton:
+    """Newton solver of ``g(z, theta) = 0``, ``len(g) == len(z)``, built once, solved many times.
+
+    Parameters
+    ----------
+    z, theta : casadi.SX
+        Column symbols of the unknowns and of the parameters.
+    g : casadi.SX
+        Residual expression (same length as ``z``), in the units of each equation.
+    tol : float
+        Convergence threshold on ``max |g|`` (and on the largest step) of the compiled iteration.
+    max_iter : int
+        Iteration limit of the compiled Newton iteration.
+    """
+
+    def __init__(self, z, theta, g, tol=1e-12, max_iter=30):
+        if g.numel() != z.numel():
+            raise ValueError(f"not square: {g.numel()} equations for {z.numel()} unknowns")
+        self.n = z.numel()
+        self.tol = float(tol)
+        self.g = ca.Function("g", [z, theta], [g])
+        # CasADi "fast_newton": full steps on the exact Jacobian with a sparse QR, all in C
+        self._rf = Buffered(ca.rootfinder("trim_newton", "fast_newton", self.g,
+                                          {"abstol": self.tol, "abstolStep": self.tol,
+                                           "max_iter": int(max_iter), "error_on_fail": False}))
+        self._g = Buffered(self.g)
+        self._z, self._theta, self._expr = z, theta, g
+        self._gj = None
+
+    def solve(self, z0, theta, tol):
+        """Full Newton steps (compiled) from ``z0``; returns a :class:`NewtonResult` whose
+        ``converged`` means every residual finite and ``max |g| <= tol``."""
+        z, = self._rf(z0, theta)
+        st = self._rf.stats()
+        r, = self._g(z, theta)
+        it = int(st.get("iter_count", -1))
+        res = NewtonResult(z, r, it, it, False)
+        m = res.max_residual
+        res.converged = m <= tol
+        if not res.converged:
+            res.message = (f"full Newton steps stopped ({st.get('return_status')}) after {it} "
+                           f"iterations at max |g| = {m:.3e}" if math.isfinite(m) else
+                           f"full Newton steps reached NaN/inf after {it} iterations")
+        return res
+
+    def solve_damped(self, z0, theta, tol=1e-10, max_iter=100, chord_rate=0.5):
+        """Globalised Newton: exact Jacobian (CasADi), reused while ``|g|`` contracts by at least
+        ``chord_rate`` per step (chord Newton), refreshed otherwise; Armijo backtracking on
+        ``0.5 |g|^2``. Returns a :class:`NewtonResult` (``message`` says why it failed)."""
+        import scipy.linalg as sl
+        if self._gj is None:
+            self._gj = ca.Function("gj", [self._z, self._theta],
+                                   [self._expr, ca.jacobian(self._expr, self._z)])
+        z = np.array(z0, float).ravel()
+        g, J = self._gj(z, theta)
+        g = np.asarray(g).ravel()
+        n_jac, lu, fresh = 1, None, True
+        it = 0
+        while True:
+            norm = float(np.max(np.abs(g))) if g.size else 0.0
+            if not math.isfinite(norm):
+                return NewtonResult(z, g, it, n_jac, False, f"NaN/inf residual after {it} iterations")
+            if norm <= tol:
+                return NewtonResult(z, g, it, n_jac, True)
+            if it >= max_iter:
+                worst = int(np.argmax(np.abs(g)))
+                return NewtonResult(z, g, it, n_jac, False,
+                                    f"no convergence in {max_iter} iterations: max |g| = {norm:.3e} "
+                                    f"(equation {worst})")
+            if lu is None:
+                Jd = np.asarray(ca.densify(J) if isinstance(J, ca.DM) else J, float)
+                try:
+                    lu = sl.lu_factor(Jd, check_finite=False)
+                except (ValueError, np.linalg.LinAlgError):
+                    lu = None
+                if lu is None or np.min(np.abs(np.diag(lu[0]))) <= 1e-14 * max(1.0, np.max(np.abs(Jd))):
+                    return NewtonResult(z, g, it, n_jac, False,
+                                        f"singular Jacobian at iteration {it} (max |g| = {norm:.3e})")
+            dz = -sl.lu_solve(lu, g, check_finite=False)
+            phi0 = 0.5 * float(g @ g)
+            step, accepted = 1.0, False
+            while step >= 1e-8:
+                zt = z + step * dz
+                gt = self._g(zt, theta)[0]
+                phit = 0.5 * float(gt @ gt)
+                if math.isfinite(phit) and phit <= (1.0 - 1e-4 * step) * phi0:
+                    accepted = True
+                    break
+                step *= 0.5
+            if not accepted:
+                if not fresh:            # a stale (chord) Jacobian: refresh it and retry the step
+                    g, J = self._gj(z, theta)
+                    g = np.asarray(g).ravel()
+                    n_jac, lu, fresh = n_jac + 1, None, True
+                    continue
+                return NewtonResult(z, g, it, n_jac, False,
+                                    f"line search failed at iteration {it} (max |g| = {norm:.3e}): "
+                                    "no descent along the Newton direction")
+            it += 1
+            contracted = step == 1.0 and math.sqrt(phit) <= chord_rate * math.sqrt(phi0)
+            z = zt
+            if contracted:               # keep the factorised Jacobian (chord step)
+                g, fresh = gt, False
+            else:
+                g, J = self._gj(z, theta)
+                g = np.asarray(g).ravel()
+                n_jac, lu, fresh = n_jac + 1, None, True
