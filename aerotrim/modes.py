@@ -26,7 +26,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Mode", "ModeTable", "modal_analysis"]
+__all__ = ["Mode", "ModeTable", "modal_analysis", "NOISE", "SCALING_LEGEND"]
+
+#: printed values smaller than this (relative to the mode's |lambda|, or absolute for neutral
+#: modes) are numerical noise and print as 0
+NOISE = 1e-10
+
+#: how the eigenvector magnitudes of :meth:`Mode.table` are scaled (one line)
+SCALING_LEGEND = ("magnitudes: velocities / V, rates / |lambda|, positions |lambda| / V, angles "
+                  "and other states as they are; largest = 1, phase relative to it")
+
+
+def _clean(v, scale=1.0):
+    """``v`` with numerical noise (``|v| < NOISE * scale``) and negative zero printed as 0."""
+    return 0.0 if abs(v) < NOISE * max(scale, 1.0) else v
 
 
 @dataclass
@@ -48,6 +61,11 @@ class Mode:
         """-Re(lambda)/|lambda| (1 for a stable real root, -1 unstable real, nan at 0)."""
         w = abs(self.eigenvalue)
         return -self.eigenvalue.real / w if w > 0 else math.nan
+
+    @property
+    def neutral(self):
+        """True for a neutral mode (lambda = 0 to numerical noise): no frequency or damping."""
+        return abs(self.eigenvalue) < NOISE
 
     @property
     def is_oscillatory(self):
@@ -87,11 +105,20 @@ class Mode:
                 "time_to_double": self.time_to_double,
                 "eigenvector": {n: [m, ph] for n, m, ph in self.components()}}
 
-    def table(self, threshold=0.0):
-        """Eigenvector table: state, normalised magnitude, phase (deg)."""
-        lines = [f"{self.name}: lambda = {self.eigenvalue.real:.5g} {self.eigenvalue.imag:+.5g}i"]
+    def table(self, threshold=0.0, legend=False):
+        """Eigenvector table: state, normalised magnitude, phase (deg).
+
+        Components below ``threshold`` are left out; ``legend=True`` adds the line saying how
+        the magnitudes are scaled (:data:`SCALING_LEGEND`).
+        """
+        w = abs(self.eigenvalue)
+        re, im = _clean(self.eigenvalue.real, w), _clean(self.eigenvalue.imag, w)
+        lines = [f"{self.name}: lambda = {re:.5g} {im:+.5g}i"]
+        if legend:
+            lines.append(f"  ({SCALING_LEGEND})")
         for n, mag, ph in self.components():
             if mag >= threshold:
+                ph = _clean(ph) if mag > NOISE else 0.0
                 lines.append(f"  {n:<10s} {mag:8.4f} {ph:9.2f} deg")
         return "\n".join(lines)
 
@@ -118,10 +145,14 @@ class ModeTable(list):
         lines = [head, "-" * len(head)]
         f = lambda v: "-" if not math.isfinite(v) else f"{v:.3f}"
         for m in self:
-            ev = f"{m.eigenvalue.real:.5f} {m.eigenvalue.imag:+.5f}i"
-            lines.append(f"{m.name:<18s} {ev:>24s} {m.natural_frequency:13.4f} "
-                         f"{m.damping_ratio:8.4f} {f(m.period):>9s} {f(m.time_to_half):>9s} "
+            w = abs(m.eigenvalue)
+            ev = f"{_clean(m.eigenvalue.real, w):.5f} {_clean(m.eigenvalue.imag, w):+.5f}i"
+            zeta = "-" if m.neutral or not math.isfinite(m.damping_ratio) else f"{m.damping_ratio:.4f}"
+            lines.append(f"{m.name:<18s} {ev:>24s} {_clean(w):13.4f} "
+                         f"{zeta:>8s} {f(m.period):>9s} {f(m.time_to_half):>9s} "
                          f"{f(m.time_to_double):>10s}")
+        lines.append(f"(zeta: damping ratio, - for a neutral mode; t_half / t_double: time to half / "
+                     f"double amplitude, - if never; |values| < {NOISE:g} |lambda| shown as 0)")
         return "\n".join(lines)
 
 

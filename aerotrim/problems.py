@@ -3,11 +3,17 @@
 A problem is a TOML file with top-level ``kind`` and ``name``. Built-in problems ship inside the
 package (``aerotrim/problems`` in an installed wheel, ``problems/`` in a source checkout) and are
 found by name; any path to a ``.toml`` file works too.
+
+Every file is checked strictly when it is read (:func:`aerotrim.io.validate_problem`): unknown
+tables and keys are errors naming the file, table and key with the closest valid name; NaN and
+inf are refused; physically impossible data (an inertia tensor that is not positive definite,
+``e`` and ``x_theta`` both given) is refused before the builder runs.
 """
 
 from __future__ import annotations
 
 import importlib
+import math
 from pathlib import Path
 
 try:
@@ -17,7 +23,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 from .errors import InputError
 
-__all__ = ["load", "read_problem", "problem_path", "list_problems", "BUILDERS"]
+__all__ = ["load", "read_problem", "problem_path", "list_problems", "describe_problems", "BUILDERS"]
 
 #: kind -> "module:function"; the function takes the parsed problem dict and returns the model.
 BUILDERS = {
@@ -43,17 +49,46 @@ def list_problems():
     return sorted(names)
 
 
+def describe_problems():
+    """``[(name, kind, description), ...]`` of the built-in problems (for ``aerotrim problems``)."""
+    rows = []
+    for name in list_problems():
+        try:
+            with open(problem_path(name), "rb") as fh:
+                data = tomllib.load(fh)
+        except (OSError, tomllib.TOMLDecodeError):
+            continue
+        desc = data.get("description") or ""
+        if not desc:  # first comment line of the file
+            for line in problem_path(name).read_text().splitlines():
+                if line.startswith("#"):
+                    desc = line.lstrip("# ").strip()
+                    break
+        rows.append((name, str(data.get("kind", "?")), str(desc)))
+    return rows
+
+
 def problem_path(name):
     """Path of a problem given by built-in name or by a file path."""
+    import difflib
+    if not isinstance(name, (str, Path)):
+        raise InputError("problem", name, "a built-in problem name or a path to a .toml file")
     p = Path(str(name)).expanduser()
-    if p.suffix == ".toml" and p.is_file():
-        return p
-    for d in _problem_dirs():
-        f = d / f"{name}.toml"
-        if f.is_file():
-            return f
+    if p.suffix == ".toml":
+        if p.is_file():
+            return p
+        raise InputError("problem", str(name), "an existing .toml file (no such file)")
+    if ".." not in Path(str(name)).parts:
+        for d in _problem_dirs():
+            f = d / f"{name}.toml"
+            if f.is_file():
+                return f
+    names = list_problems()
+    close = difflib.get_close_matches(str(name), names, n=1, cutoff=0.5)
+    hint = f"did you mean {close[0]!r}? " if close else ""
     raise InputError("problem", str(name),
-                     f"a path to a .toml file or a built-in problem: {', '.join(list_problems())}")
+                     f"a path to a .toml file or a built-in problem ({hint}see 'aerotrim problems': "
+                     f"{', '.join(names)})")
 
 
 def read_problem(name):
@@ -64,9 +99,18 @@ def read_problem(name):
             data = tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"problem file {path}", "unparsable TOML", f"valid TOML ({exc})") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"problem file {path}", "unreadable", f"a readable TOML file ({exc})") from None
     for key in ("kind", "name"):
-        if key not in data:
-            raise InputError(f"{path.name}: {key}", None, "a top-level string")
+        if not isinstance(data.get(key), str):
+            raise InputError(f"{path.name}: {key}", data.get(key), "a top-level string")
+    if data["kind"] not in BUILDERS:
+        import difflib
+        close = difflib.get_close_matches(data["kind"], list(BUILDERS), n=1)
+        raise InputError(f"{path.name}: kind", data["kind"],
+                         (f"did you mean {close[0]!r}? " if close else "") + f"one of {sorted(BUILDERS)}")
+    from .io.schemas import validate_problem
+    validate_problem(data, path.name)
     data["_path"] = str(path)
     return data
 
@@ -82,7 +126,11 @@ def load(name, **overrides):
         Top-level keys replaced before building (e.g. ``n_modes=6`` for a wing).
     """
     data = read_problem(name)
-    data.update(overrides)
+    if overrides:
+        data.update(overrides)
+        from .io.schemas import validate_problem
+        validate_problem({k: v for k, v in data.items() if not k.startswith("_")},
+                         Path(data["_path"]).name)
     kind = data["kind"]
     if kind not in BUILDERS:
         raise InputError(f"{Path(data['_path']).name}: kind", kind, f"one of {sorted(BUILDERS)}")
@@ -111,6 +159,8 @@ def number(table, key, where, default=None, positive=False, nonnegative=False):
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise InputError(f"{where}.{key}", v, "a number")
     v = float(v)
+    if not math.isfinite(v) and not (math.isinf(v) and default is not None and math.isinf(default)):
+        raise InputError(f"{where}.{key}", v, "a finite number")
     if positive and not v > 0:
         raise InputError(f"{where}.{key}", v, "a positive number")
     if nonnegative and not v >= 0:

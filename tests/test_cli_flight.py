@@ -80,7 +80,7 @@ thrust_max = 10.0
 @pytest.mark.parametrize("mass,aero,field", [
     ("", "CL0 = 0.3", "mass.mass"),                    # missing mass
     ("mass = -5.0\n", "CL0 = 0.3", "mass.mass"),       # negative mass
-    ("mass = 5.0\n", "CL_alfa = 4.0", "aero coefficient"),   # unknown coefficient name
+    ("mass = 5.0\n", "CL_alfa = 4.0", "[aero]: unknown key 'CL_alfa': did you mean 'CL_alpha'"),
 ])
 def test_bad_problem_files_give_one_line_and_exit_2(tmp_path, mass, aero, field):
     path = tmp_path / "bad.toml"

@@ -2,7 +2,13 @@
 
 Each capability registers its sub-commands from its own module (``flight``: trim, linearize;
 ``aeroelastic``: flutter; ``rfa``; ``manoeuvre``; ``static``). ``analyse`` dispatches on the
-problem's ``kind``. Errors in the input print one line and exit with status 2.
+problem's ``kind``; ``problems`` lists the built-in problems.
+
+Exit status: 0 success; 2 bad input or a solve that failed because of it (one line
+``aerotrim: error: ...`` on stderr naming the field, never a traceback); 130 interrupted by
+Ctrl-C (one line; what was finished is kept where meaningful); 1 an internal error (one line,
+set ``AEROTRIM_DEBUG=1`` for the traceback). Legal but odd input prints one
+``aerotrim: warning: ...`` line and continues.
 """
 
 from __future__ import annotations
@@ -10,11 +16,15 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
+import signal
 import sys
+import warnings
 
 import numpy as np
 
-from ..errors import AerotrimError, InputError, SolveError
+from ..errors import (AerotrimError, InputError, SolveError, clear_interrupt, interrupt_requested,
+                      note_interrupt)
 
 #: sub-command modules, each with ``register(subparsers)``
 COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static"]
@@ -59,16 +69,80 @@ def _analyse(args):
     return getattr(importlib.import_module(module), func)(args)
 
 
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (``aerotrim trim: error: ...``), status 2."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _version():
+    from .. import __version__
+    try:
+        import casadi
+        extra = f" (casadi {casadi.__version__}, python {sys.version.split()[0]})"
+    except ImportError:  # pragma: no cover
+        extra = ""
+    return f"aerotrim {__version__}{extra}"
+
+
+def _problems(args):
+    from ..problems import describe_problems
+    rows = describe_problems()
+    if args.json:
+        emit_json([{"name": n, "kind": k, "description": d} for n, k, d in rows])
+        return 0
+    w = max(len(n) for n, _, _ in rows)
+    wk = max(len(k) for _, k, _ in rows)
+    print(f"{'problem':<{w}s}  {'kind':<{wk}s}  description")
+    for n, k, d in rows:
+        print(f"{n:<{w}s}  {k:<{wk}s}  {d}")
+    print("\nRun 'aerotrim analyse PROBLEM'; a path to your own .toml file works wherever a name does.")
+    return 0
+
+
+_EPILOG = """examples:
+  aerotrim problems                               list the built-in problems
+  aerotrim analyse navion                         trim, linearise, modes, pole plot -> ./aerotrim-out/
+  aerotrim trim navion --speed 60 --bank-angle 0.5
+  aerotrim flutter goland_wing --speeds 100 200 51 --json
+  aerotrim rfa goland_wing --method ms --lags 4 --out fit.npz
+  aerotrim manoeuvre manoeuvres/navion_pullup --intervals 50
+
+Bad input prints one line naming the field and exits with status 2; Ctrl-C exits with 130.
+Outputs are never overwritten without --force. 'aerotrim COMMAND --help' describes a command."""
+
+
 def build_parser():
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="aerotrim",
-        description="Flight dynamics and aeroservoelasticity of rigid and flexible aircraft.")
-    sub = parser.add_subparsers(dest="command", required=True)
+        description="Flight dynamics and aeroservoelasticity of rigid and flexible aircraft.",
+        epilog=_EPILOG)
+    parser.add_argument("--version", action="version", version=_version())
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=Parser)
+    p = sub.add_parser("problems", help="list the built-in problems with their kind and a line each",
+                       description="List the built-in problems (name, kind, description).",
+                       epilog="example:\n  aerotrim problems --json")
+    p.add_argument("--json", action="store_true", help="print one JSON list of {name, kind, description}")
+    p.set_defaults(func=_problems)
     p = sub.add_parser("analyse", aliases=["analyze"],
                        help="the main job for a problem: trim + linearise + modes (aircraft), "
-                            "modes + flutter + divergence (wings, sections)")
-    p.add_argument("problem", help="built-in problem name or path to a .toml file")
-    p.add_argument("--out", default=None, help="folder for plots and models (default: ./aerotrim-out)")
+                            "modes + flutter + divergence (wings, sections)",
+                       description="Run the main analysis of a problem, chosen by its kind, and "
+                                   "write its plots and models to a folder.",
+                       epilog="examples:\n  aerotrim analyse navion\n"
+                              "  aerotrim analyse goland_wing --out results/ --force\n"
+                              "  aerotrim analyse my_aircraft.toml")
+    p.add_argument("problem", help="built-in problem name (see 'aerotrim problems') or path to a .toml file")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="folder for plots and models (default: ./aerotrim-out, created if missing)")
+    p.add_argument("--force", action="store_true",
+                   help="overwrite files of an earlier run in the folder (without it they are an error)")
     p.set_defaults(func=_analyse)
     for name in COMMAND_MODULES:
         try:
@@ -81,20 +155,69 @@ def build_parser():
     return parser
 
 
+def _one_line(text):
+    return "; ".join(s.strip() for s in str(text).splitlines() if s.strip())
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings as one line on stderr (``aerotrim: warning: ...``)."""
+    kind = "" if category.__name__ in ("InputWarning", "UserWarning") else f"{category.__name__}: "
+    print(f"aerotrim: warning: {kind}{_one_line(message)}", file=sys.stderr)
+
+
+def _interrupted():
+    print("aerotrim: interrupted (Ctrl-C)", file=sys.stderr)
+    return 130
+
+
 def main(argv=None):
+    """Run the command line; returns the exit status (0, 1, 2 or 130, see the module docstring)."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a one-line usage error
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    clear_interrupt()
+    previous = None
+    try:
+        previous = signal.signal(signal.SIGINT, note_interrupt)
+    except (ValueError, OSError):  # not the main thread
+        previous = None
+    old_show = warnings.showwarning
+    warnings.showwarning = _show_warning
     try:
         rc = args.func(args)
+        if interrupt_requested():  # a solver swallowed the Ctrl-C
+            return _interrupted()
+    except KeyboardInterrupt:
+        return _interrupted()
     except InputError as exc:
-        print(f"aerotrim: error: {exc}", file=sys.stderr)
+        print(f"aerotrim: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except SolveError as exc:
-        print("aerotrim: error: " + "; ".join(s.strip() for s in str(exc).splitlines()), file=sys.stderr)
+        if interrupt_requested():
+            return _interrupted()
+        print("aerotrim: error: " + _one_line(exc), file=sys.stderr)
         return 2
     except AerotrimError as exc:
-        print(f"aerotrim: error: {exc}", file=sys.stderr)
+        print(f"aerotrim: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print("aerotrim: error: out of memory (reduce the sweep count, the intervals or the "
+              "number of modes)", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug: one line unless debugging
+        if interrupt_requested():
+            return _interrupted()
+        if os.environ.get("AEROTRIM_DEBUG"):
+            raise
+        print(f"aerotrim: internal error: {type(exc).__name__}: {_one_line(exc)} (please report it; "
+              "AEROTRIM_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 1
+    finally:
+        warnings.showwarning = old_show
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
     return int(rc or 0)
 
 

@@ -2,32 +2,57 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
+
+from .common import (add_force, atomic_path, check_directory, finite_float, nonnegative_float,
+                     out_file, positive_float)
+
+_CONDITION_EPILOG = """examples:
+  aerotrim {cmd} navion                                   level flight at the problem's [trim] speed
+  aerotrim {cmd} navion --speed 60 --altitude 1000        level flight, 60 m/s, 1000 m
+  aerotrim {cmd} navion --speed 50 --climb-angle 0.05     steady climb (rad)
+  aerotrim {cmd} navion --speed 60 --bank-angle 0.5       coordinated turn (rad)
+  aerotrim {cmd} navion --speed 60 --load-factor 2 --pull-up
+  aerotrim {cmd} navion --json{extra}"""
 
 
 def _add_condition_flags(p):
     p.add_argument("problem", help="built-in aircraft name (e.g. navion) or path to a .toml file")
-    p.add_argument("--speed", type=float, default=None, help="true airspeed, m/s")
-    p.add_argument("--altitude", type=float, default=0.0, help="altitude, m (default 0)")
-    p.add_argument("--climb-angle", type=float, default=0.0, help="flight-path angle, rad")
+    p.add_argument("--speed", type=positive_float, default=None, metavar="V",
+                   help="true airspeed, m/s (default: the problem's [trim] speed)")
+    p.add_argument("--altitude", type=nonnegative_float, default=0.0, metavar="H",
+                   help="altitude, m (default 0; ISA 0-20000 m)")
+    p.add_argument("--climb-angle", type=finite_float, default=0.0, metavar="G",
+                   help="flight-path angle, rad (positive climbing; default 0)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--bank-angle", type=float, default=None, help="coordinated-turn bank angle, rad")
-    g.add_argument("--load-factor", type=float, default=None, help="coordinated-turn load factor")
+    g.add_argument("--bank-angle", type=finite_float, default=None, metavar="PHI",
+                   help="coordinated-turn bank angle, rad (positive right wing down)")
+    g.add_argument("--load-factor", type=finite_float, default=None, metavar="N",
+                   help="coordinated-turn load factor (>= 1), or the pull-up's with --pull-up")
     p.add_argument("--pull-up", action="store_true",
                    help="with --load-factor: symmetric pull-up instead of a turn")
-    p.add_argument("--quaternion", action="store_true", help="quaternion attitude states")
+    p.add_argument("--quaternion", action="store_true",
+                   help="quaternion attitude states instead of Euler angles")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
 
 
 def register(sub):
-    p = sub.add_parser("trim", help="trim an aircraft at a flight condition")
+    """Add the ``trim`` and ``linearize`` sub-commands."""
+    p = sub.add_parser("trim", help="trim an aircraft at a flight condition",
+                       description="Trim a rigid aircraft (exact-derivative Ipopt) at a flight "
+                                   "condition and print states, controls and outputs.",
+                       epilog=_CONDITION_EPILOG.format(cmd="trim", extra=""))
     _add_condition_flags(p)
     p.set_defaults(func=cmd_trim)
     p = sub.add_parser("linearize", aliases=["linearise"],
-                       help="trim, then linearise exactly; state-space matrices and modes")
+                       help="trim, then linearise exactly; state-space matrices and modes",
+                       description="Trim, linearise exactly and print the mode table.",
+                       epilog=_CONDITION_EPILOG.format(
+                           cmd="linearize", extra="\n  aerotrim linearize navion --out navion.npz --force"))
     _add_condition_flags(p)
-    p.add_argument("--out", default=None, help="write A, B, C, D and names to this .npz")
+    p.add_argument("--out", default=None, metavar="FILE.npz",
+                   help="write A, B, C, D and the signal names to this .npz")
+    add_force(p)
     p.set_defaults(func=cmd_linearize)
 
 
@@ -41,6 +66,9 @@ def condition_from_args(args, model=None):
     if args.pull_up:
         if args.load_factor is None:
             raise InputError("--pull-up", True, "together with --load-factor N")
+        if args.climb_angle != 0.0:
+            raise InputError("--climb-angle", args.climb_angle,
+                             "to be left out with --pull-up (a pull-up is instantaneously level)")
         return at.PullUp(speed=speed, altitude=args.altitude, load_factor=args.load_factor)
     if args.bank_angle is not None or args.load_factor is not None:
         return at.Turn(speed=speed, altitude=args.altitude, climb_angle=args.climb_angle,
@@ -57,20 +85,27 @@ def _default_speed(problem):
     v = data.get("trim", {}).get("speed") if isinstance(data.get("trim"), dict) else None
     if v is None:
         raise InputError("--speed", None, "an airspeed in m/s (the problem file gives no [trim] speed)")
+    if not v > 0:
+        raise InputError(f"{Path(data['_path']).name}: [trim].speed", v, "a positive airspeed in m/s")
     return float(v)
 
 
-def _model(args):
+def _model(args, attitude=None):
     from aerotrim.aircraft.rigid import from_problem
     from aerotrim.errors import InputError
     from aerotrim.problems import read_problem
     data = read_problem(args.problem)
     if data["kind"] != "rigid_aircraft":
-        raise InputError("problem kind", data["kind"], "'rigid_aircraft' for trim/linearize")
-    return from_problem(data, attitude="quaternion" if args.quaternion else "euler")
+        raise InputError("problem kind", data["kind"],
+                         f"'rigid_aircraft' for {args.command} ('aerotrim analyse {args.problem}' "
+                         "runs the analysis of any kind)")
+    if attitude is None:
+        attitude = "quaternion" if getattr(args, "quaternion", False) else "euler"
+    return from_problem(data, attitude=attitude)
 
 
 def cmd_trim(args):
+    """Run ``aerotrim trim``."""
     import aerotrim as at
     from aerotrim.cli import emit_json
     model = _model(args)
@@ -83,13 +118,16 @@ def cmd_trim(args):
 
 
 def cmd_linearize(args):
+    """Run ``aerotrim linearize`` (the ``--out`` file is checked before trimming)."""
     import aerotrim as at
     from aerotrim.cli import emit_json
+    out = out_file(args, "out", "--out", suffixes=(".npz",))
     model = _model(args)
     op = at.trim(model, condition_from_args(args))
     lin = at.linearize(model, op)
-    if args.out:
-        lin.save(args.out)
+    if out is not None:
+        with atomic_path(out) as tmp:
+            lin.save(tmp)
     if args.json:
         d = op.to_dict()
         d.update(lin.to_dict())
@@ -98,47 +136,92 @@ def cmd_linearize(args):
         print(op)
         print()
         print(lin.modes)
+        if out is not None:
+            print(f"\nwrote {out}")
     return 0
+
+
+def pole_plot(modes, path, title):
+    """Save a pole plot of ``modes`` to ``path``: all poles, and a second panel for the slow ones.
+
+    Each non-neutral mode is one legend entry (marker and colour) and labelled next to its pole;
+    neutral modes (lambda = 0) are drawn as one grey marker at the origin and left out of the
+    labels. Modes slower than a tenth of the fastest are repeated, enlarged, in the right panel,
+    so the labels near the origin do not overlap.
+    """
+    import matplotlib
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    live = [m for m in modes if not getattr(m, "neutral", abs(m.eigenvalue) < 1e-10)]
+    neutral = [m for m in modes if m not in live]
+    fast = max((abs(m.eigenvalue) for m in live), default=1.0)
+    slow = [m for m in live if abs(m.eigenvalue) < 0.1 * fast]
+    panels = 2 if slow and len(slow) < len(live) else 1
+    fig, axes = plt.subplots(1, panels, figsize=(6 * panels, 5), squeeze=False)
+    markers = "osD^v<>ph*"
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    style = {m.name: (markers[i % len(markers)], colours[i % len(colours)]) for i, m in enumerate(live)}
+    for j, ax in enumerate(axes[0]):
+        shown = live if j == 0 else slow
+        for m in shown:
+            ev = m.eigenvalue
+            mk, col = style[m.name]
+            ax.plot([ev.real, ev.real], [ev.imag, -ev.imag] if abs(ev.imag) > 0 else [0.0, 0.0],
+                    mk, color=col, ms=7, ls="none", label=m.name if j == 0 else None)
+            if j == 1 or m not in slow or panels == 1:
+                ax.annotate(m.name, (ev.real, abs(ev.imag)), textcoords="offset points",
+                            xytext=(5, 5), fontsize=8)
+        if neutral:
+            ax.plot([0.0], [0.0], "+", color="0.5", ms=9,
+                    label=f"neutral ({len(neutral)})" if j == 0 else None)
+        ax.axvline(0, color="k", lw=0.6)
+        ax.axhline(0, color="k", lw=0.3)
+        ax.set_xlabel("real part (1/s)")
+        ax.set_ylabel("imaginary part (rad/s)")
+        ax.grid(True, alpha=0.3)
+        if j == 1:
+            r = max(abs(m.eigenvalue) for m in slow) * 1.3
+            ax.set_xlim(-r, max(r * 0.2, 0.05 * r))
+            ax.set_ylim(-r, r)
+            ax.set_title("slow modes (enlarged)")
+        else:
+            ax.set_title(title)
+    axes[0][0].legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 def analyse(args):
     """``aerotrim analyse AIRCRAFT``: trim at the problem's [trim] condition, linearise, print the
     mode table and eigenvector tables, save a pole plot and the state-space model."""
     import aerotrim as at
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-    from aerotrim.aircraft.rigid import from_problem
     from aerotrim.problems import read_problem
 
     data = read_problem(args.problem)
-    model = from_problem(data)
+    name = data["name"]
+    files = (f"{name}_poles.png", f"{name}_linear.npz")
+    out = check_directory(args.out or "aerotrim-out", "--out", files, getattr(args, "force", False))
+    model = _model(args, attitude="euler")
     cond = data.get("trim", {})
     speed = float(cond.get("speed", 0.0)) or _default_speed(args.problem)
     op = at.trim(model, at.LevelFlight(speed=speed, altitude=float(cond.get("altitude", 0.0))))
     lin = at.linearize(model, op)
-    out = Path(args.out or "aerotrim-out")
-    out.mkdir(parents=True, exist_ok=True)
     print(op)
     print()
     print(lin.modes)
     print()
+    first = True
     for m in lin.modes:
-        if not m.name.startswith("neutral"):
-            print(m.table(threshold=0.01))
-    fig, ax = plt.subplots(figsize=(6, 5))
-    for m in lin.modes:
-        ev = m.eigenvalue
-        ax.plot([ev.real, ev.real], [ev.imag, -ev.imag], "x", ms=8)
-        if not m.name.startswith("neutral"):
-            ax.annotate(m.name, (ev.real, ev.imag), fontsize=8)
-    ax.axvline(0, color="k", lw=0.6)
-    ax.set_xlabel("real part (1/s)")
-    ax.set_ylabel("imaginary part (rad/s)")
-    ax.set_title(f"{model.name}: poles at {speed:g} m/s")
-    ax.grid(True, alpha=0.3)
-    fig.savefig(out / f"{model.name}_poles.png", dpi=120)
-    lin.save(out / f"{model.name}_linear.npz")
-    print(f"\nwrote {out / (model.name + '_poles.png')} and {out / (model.name + '_linear.npz')}")
+        if not m.neutral:
+            print(m.table(threshold=0.01, legend=first))
+            first = False
+    with atomic_path(out / files[0]) as tmp:
+        pole_plot(lin.modes, tmp, f"{model.name}: poles at {speed:g} m/s")
+    with atomic_path(out / files[1]) as tmp:
+        lin.save(tmp)
+    print(f"\nwrote {out / files[0]} and {out / files[1]}")
     return 0

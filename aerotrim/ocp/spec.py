@@ -44,6 +44,11 @@ the discretisation::
 
 ``from_problem`` returns the :class:`Manoeuvre` with ``.method`` set to the discretisation, so
 ``at.load("manoeuvres/navion_pullup").solve()`` runs the spec as written.
+
+Every table and key is known (:data:`aerotrim.io.schemas.MANOEUVRE`): a misspelt one
+(``[bound]``, ``minimize``, ``final_tme``) is an error with the closest valid name, never a
+silently dropped bound or objective. The fields of ``[start]``/``[end]`` are checked against the
+named condition (``bank_angle`` is refused for ``LevelFlight``).
 """
 
 from __future__ import annotations
@@ -51,7 +56,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .. import conditions as _conditions
-from ..errors import InputError
+from ..errors import InputError, UnknownNameError
 from ..problems import number, section
 from .manoeuvre import Manoeuvre
 from .methods import Collocation, MultipleShooting
@@ -69,11 +74,18 @@ def _where(data, key):
 
 def condition_from_table(table, where):
     """A flight condition object from a ``condition = "Name"`` table and its keyword fields."""
+    from ..io.schemas import CONDITION_FIELDS
     name = table.get("condition")
     if name not in _CONDITIONS:
-        raise InputError(f"{where}.condition", name, f"one of {sorted(_CONDITIONS)}")
+        import difflib
+        close = difflib.get_close_matches(str(name), list(_CONDITIONS), n=1)
+        raise InputError(f"{where}.condition", name,
+                         (f"did you mean {close[0]!r}? " if close else "") + f"one of {sorted(_CONDITIONS)}")
     kwargs = {k: v for k, v in table.items() if k not in _START_KEYS}
-    for k, v in kwargs.items():
+    for k in kwargs:
+        if k not in CONDITION_FIELDS[name]:
+            raise UnknownNameError(where, k, list(CONDITION_FIELDS[name]) + list(_START_KEYS),
+                                   f"field of {name}")
         number(kwargs, k, where)
     try:
         return _CONDITIONS[name](**{k: float(v) for k, v in kwargs.items()})
@@ -85,13 +97,21 @@ def method_from_table(table, where="[method]"):
     """A :class:`Collocation` or :class:`MultipleShooting` from a ``[method]`` table."""
     kind = table.get("type", "collocation")
     intervals = table.get("intervals", 100)
+    if isinstance(intervals, bool) or not isinstance(intervals, int) or not 1 <= intervals <= 100000:
+        raise InputError(f"{where}.intervals", intervals, "an integer from 1 to 100000")
+    own = {"collocation": ("degree", "scheme"), "multiple_shooting": ("integrator", "substeps")}
+    if kind not in own:
+        raise InputError(f"{where}.type", kind, "'collocation' or 'multiple_shooting'")
+    for key in table:
+        other = [k for k in own if k != kind][0]
+        if key in own[other]:
+            raise InputError(f"{where}.{key}", table[key],
+                             f"no {key} with type = {kind!r} (it belongs to {other!r})")
     if kind == "collocation":
         return Collocation(intervals=intervals, degree=table.get("degree", 3),
                            scheme=table.get("scheme", "radau"))
-    if kind == "multiple_shooting":
-        return MultipleShooting(intervals=intervals, integrator=table.get("integrator", "rk4"),
-                                substeps=table.get("substeps", 1))
-    raise InputError(f"{where}.type", kind, "'collocation' or 'multiple_shooting'")
+    return MultipleShooting(intervals=intervals, integrator=table.get("integrator", "rk4"),
+                            substeps=table.get("substeps", 1))
 
 
 def _pair(value, field):
@@ -119,6 +139,8 @@ def from_problem(data):
         model_ref = str(base / model_ref)
     model = load(model_ref)
     final_time = data.get("final_time", "free")
+    if isinstance(final_time, str) and final_time != "free":
+        raise InputError(f"{Path(data.get('_path', 'manoeuvre')).name}: final_time", final_time, "'free' or a time in s")
     if final_time != "free":
         final_time = number(data, "final_time", "manoeuvre", positive=True)
     bounds = data.get("time_bounds", [1e-3, 1e4])
@@ -166,5 +188,5 @@ def from_problem(data):
         if effort is not None and not isinstance(effort, dict):
             raise InputError("[objective].effort", effort, "a table control = weight")
         ocp.minimise_effort(weights=effort or ({} if rate_effort else None), rates=rate_effort)
-    ocp.method = method_from_table(section(data, "method", required=False))
+    ocp.method = method_from_table(section(data, "method", required=False), _where(data, "method"))
     return ocp

@@ -1,0 +1,104 @@
+"""Shared pieces of the command line: argument types that refuse inf/NaN and absurd counts, the
+"flag does nothing here" check, and output destinations (checked first, written atomically,
+never overwritten without ``--force``)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from ..errors import InputError
+from ..io.output import atomic_path, check_destination, check_directory
+
+__all__ = ["finite_float", "positive_float", "nonnegative_float", "count", "speeds_triple",
+           "refuse_unused", "add_force", "out_file", "atomic_path", "check_directory",
+           "MAX_COUNT"]
+
+#: the largest sweep or grid count accepted on the command line (a typo such as 1e12 is refused
+#: before anything is allocated)
+MAX_COUNT = 100_000
+
+
+def _float(text):
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a finite number")
+    return v
+
+
+def finite_float(text):
+    """argparse type: a finite float (``inf`` and ``nan`` refused)."""
+    return _float(text)
+
+
+def positive_float(text):
+    """argparse type: a finite float > 0."""
+    v = _float(text)
+    if not v > 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a positive number")
+    return v
+
+
+def nonnegative_float(text):
+    """argparse type: a finite float >= 0."""
+    v = _float(text)
+    if not v >= 0:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a non-negative number")
+    return v
+
+
+def count(text):
+    """argparse type: an integer from 1 to :data:`MAX_COUNT` (``4`` or ``4.0``)."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not (math.isfinite(v) and v.is_integer() and 1 <= v <= MAX_COUNT):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer from 1 to {MAX_COUNT}")
+    return int(v)
+
+
+def speeds_triple(values, field="--speeds"):
+    """Check ``START STOP COUNT`` (already finite floats): ``(start, stop, count)``."""
+    start, stop, n = values
+    if not float(n).is_integer() or not 2 <= n <= MAX_COUNT or not 0 < start < stop:
+        raise InputError(field, [float(v) for v in values],
+                         f"START STOP COUNT with 0 < START < STOP (m/s) and an integer "
+                         f"2 <= COUNT <= {MAX_COUNT}")
+    return (float(start), float(stop), int(n))
+
+
+def refuse_unused(args, parser_defaults, flags, why):
+    """Refuse flags given with a value different from their default: they would do nothing.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+    parser_defaults : dict
+        ``dest -> default`` of the flags.
+    flags : iterable of str
+        Option strings (``"--root-angle"``) to check.
+    why : str
+        The reason, completing "``--flag`` does nothing ...".
+    """
+    for flag in flags:
+        dest = flag.lstrip("-").replace("-", "_")
+        if getattr(args, dest, None) != parser_defaults.get(dest):
+            raise InputError(flag, getattr(args, dest), f"to be left out: it does nothing {why}")
+
+
+def add_force(p):
+    """Add ``--force`` (replace existing output files)."""
+    p.add_argument("--force", action="store_true",
+                   help="overwrite existing output files (without it an existing file is an error)")
+
+
+def out_file(args, attr, field, suffixes=None):
+    """Check the destination in ``args.<attr>`` (if given) before computing; a Path or None."""
+    value = getattr(args, attr, None)
+    if value is None:
+        return None
+    return check_destination(value, field, force=getattr(args, "force", False), suffixes=suffixes)
