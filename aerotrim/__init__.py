@@ -25,6 +25,7 @@ from .problems import list_problems, load
 from .conditions import Climb, Equilibrium, LevelFlight, PullUp, Turn
 from .trim import TrimProblem, TrimResult, trim
 from .linearize import Linearization, linearize
+from .simulate import SimulationResult, simulate, state_feedback
 
 __version__ = "0.1.0"
 
@@ -45,13 +46,16 @@ _LAZY = {
     "FlexibleWing": "aerotrim.beam.flexible_wing",
     "nonlinear_flutter": "aerotrim.beam.aeroelastic",
     "static_aeroelastic": "aerotrim.beam.aeroelastic",
+    # composition and simulation
+    "connect": "aerotrim.compose",
+    "rigid_body": "aerotrim.aircraft.rigid_body",
     # optimal control
     "Manoeuvre": "aerotrim.ocp",
     "Collocation": "aerotrim.ocp",
     "MultipleShooting": "aerotrim.ocp",
 }
 _SUBPACKAGES = {"aircraft", "aero", "structures", "aeroelastic", "rfa", "ase", "ocp", "beam",
-                "frames", "cli"}
+                "frames", "cli", "wind", "compose"}
 
 
 def __getattr__(name):
@@ -70,4 +74,5 @@ def __dir__():
 
 __all__ = ["Model", "Signal", "load", "list_problems", "AerotrimError", "InputError",
            "SolveError", "TrimError", "trim", "TrimProblem", "TrimResult", "Equilibrium",
-           "LevelFlight", "Climb", "Turn", "PullUp", "linearize", "Linearization", *sorted(_LAZY)]
+           "LevelFlight", "Climb", "Turn", "PullUp", "linearize", "Linearization", "simulate",
+           "SimulationResult", "state_feedback", *sorted(_LAZY)]
