@@ -23,7 +23,10 @@ __all__ = ["Linearization", "linearize", "jacobians"]
 
 
 def jacobians(model):
-    """CasADi Function ``(xdot, x, u, p) -> (F_xdot, F_x, F_u, F_p, h_xdot, h_x, h_u, h_p, G)``."""
+    """CasADi Function ``(xdot, x, u, p) -> (F_xdot, F_x, F_u, F_p, h_xdot, h_x, h_u, h_p, G, F_w, h_w)``.
+
+    ``F_w`` and ``h_w`` are the Jacobians with respect to the disturbances, at ``w = 0``.
+    """
     if "jacobians" not in model._cache:
         xd, x, u, p = model.xdot, model.x, model.u, model.p
         F = model.residual(xd, x, u, p)
@@ -32,9 +35,15 @@ def jacobians(model):
         outs = [ca.jacobian(F, v) for v in (xd, x, u, p)]
         outs += [ca.jacobian(h, v) for v in (xd, x, u, p)]
         outs.append(ca.jacobian(g, x))
+        w = ca.SX.sym("w", model.nw)
+        wz = ca.DM.zeros(model.nw)
+        Fw = ca.jacobian(model.residual_w(xd, x, u, w, p), w) if model.nw else ca.SX(model.nx, 0)
+        hw = ca.jacobian(model.outputs_implicit_w(xd, x, u, w, p), w) if model.nw \
+            else ca.SX(model.ny, 0)
+        outs += [ca.substitute(Fw, w, wz), ca.substitute(hw, w, wz)]
         model._cache["jacobians"] = ca.Function(
             "jacobians", [xd, x, u, p], outs, ["xdot", "x", "u", "p"],
-            ["F_xdot", "F_x", "F_u", "F_p", "h_xdot", "h_x", "h_u", "h_p", "G"])
+            ["F_xdot", "F_x", "F_u", "F_p", "h_xdot", "h_x", "h_u", "h_p", "G", "F_w", "h_w"])
     return model._cache["jacobians"]
 
 
@@ -47,14 +56,20 @@ class Linearization:
         State-space matrices (SI units, rad).
     Bp, Dp : ndarray
         Sensitivities of state derivatives and outputs to the model parameters.
+    Bw, Dw : ndarray
+        Disturbance input matrices (``dx' = ... + Bw dw``, ``dy = ... + Dw dw``), columns named by
+        ``disturbance_names``.
     state_names, input_names, output_names : list of str
     op : TrimResult
         The operating point.
     """
 
-    def __init__(self, model, op, A, B, C, D, Bp, Dp, state_names, eliminated):
+    def __init__(self, model, op, A, B, C, D, Bp, Dp, state_names, eliminated, Bw=None, Dw=None):
         self.model, self.op = model, op
         self.A, self.B, self.C, self.D, self.Bp, self.Dp = A, B, C, D, Bp, Dp
+        self.Bw = np.zeros((A.shape[0], 0)) if Bw is None else Bw
+        self.Dw = np.zeros((C.shape[0], 0)) if Dw is None else Dw
+        self.disturbance_names = list(model.disturbance_names) if Bw is not None else []
         self.state_names = state_names
         self.input_names = list(model.control_names)
         self.output_names = list(model.output_names)
@@ -89,17 +104,22 @@ class Linearization:
         return (self.A[np.ix_(si, si)], self.B[np.ix_(si, ui)],
                 [self.state_names[i] for i in si], [self.input_names[i] for i in ui])
 
-    def statespace(self, subset=None):
+    def statespace(self, subset=None, disturbances=False):
         """python-control ``StateSpace`` with named signals.
 
         ``subset=None`` gives all states, inputs and the model outputs; a subset name (e.g.
         ``"longitudinal"``, ``"lateral"``) gives that block with the states as outputs.
+        ``disturbances=True`` appends the disturbance inputs (e.g. ``wind_down``) after the
+        controls (full model only).
         """
         import control
         if subset is None:
-            return control.ss(self.A, self.B, self.C, self.D, states=self.state_names,
-                              inputs=self.input_names, outputs=self.output_names,
-                              name=self.model.name)
+            B, D, inputs = self.B, self.D, list(self.input_names)
+            if disturbances:
+                B, D = np.hstack([B, self.Bw]), np.hstack([D, self.Dw])
+                inputs += self.disturbance_names
+            return control.ss(self.A, B, self.C, D, states=self.state_names,
+                              inputs=inputs, outputs=self.output_names, name=self.model.name)
         A, B, s, i = self.subset(subset)
         return control.ss(A, B, np.eye(len(s)), np.zeros((len(s), len(i))), states=s,
                           inputs=i, outputs=list(s), name=f"{self.model.name}_{subset}")
@@ -159,7 +179,7 @@ def linearize(model, op, x=None, u=None, p=None, xdot=None):
         xdot = op.xdot if op is not None and hasattr(op, "xdot") else \
             np.array(model.dynamics(x, u, p)).ravel()
     J = [np.array(v) for v in jacobians(model)(xdot, x, u, p)]
-    Fxd, Fx, Fu, Fp, hxd, hx, hu, hp, G = J
+    Fxd, Fx, Fu, Fp, hxd, hx, hu, hp, G, Fw, hw = J
     try:
         lu = scipy.linalg.lu_factor(Fxd)
     except (ValueError, np.linalg.LinAlgError):
@@ -171,9 +191,11 @@ def linearize(model, op, x=None, u=None, p=None, xdot=None):
     C = hx + hxd @ A
     D = hu + hxd @ B
     Dp = hp + hxd @ Bp
+    Bw = -scipy.linalg.lu_solve(lu, Fw.reshape(model.nx, model.nw))
+    Dw = hw.reshape(model.ny, model.nw) + hxd @ Bw
     T, keep, dep = _invariant_reduction(G.reshape(-1, model.nx), model.nx)
     P = np.zeros((len(keep), model.nx))
     P[range(len(keep)), keep] = 1.0
     names = [model.state_names[i] for i in keep]
     return Linearization(model, op, P @ A @ T, P @ B, C @ T, D, P @ Bp, Dp, names,
-                         [model.state_names[i] for i in dep])
+                         [model.state_names[i] for i in dep], Bw=P @ Bw, Dw=Dw)

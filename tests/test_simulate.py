@@ -143,3 +143,23 @@ def test_bad_simulation_inputs_are_named():
         at.simulate(m, {"x": 0.1}, 1.0, controls={"G": 1.0})
     with pytest.raises(at.InputError, match="wind points"):
         at.simulate(m, {"x": 0.1}, 1.0, disturbances=at.wind.OneMinusCosine(1.0, 1.0))
+
+
+def test_small_gust_response_equals_the_linear_model_with_its_disturbance_matrix():
+    """A 0.01 m/s 1-cos up-gust: the nonlinear response equals dx' = A dx + Bw dw within 1 %, with
+    Bw from at.linearize (exact Jacobian with respect to the wind disturbances)."""
+    ac = at.load("navion")
+    op = at.trim(ac, at.LevelFlight(speed=53.64, altitude=1000.0))
+    lin = at.linearize(ac, op)
+    assert lin.disturbance_names == ["wind_north", "wind_east", "wind_down"]
+    gust = at.wind.OneMinusCosine(amplitude=0.01, duration=1.0, start=0.5)
+    r = at.simulate(ac, op, 10.0, points=2001, disturbances=gust, tolerance=1e-10)
+    iw = lin.disturbance_names.index("wind_down")
+    xl = _piecewise_linear_response(lin.A, lin.Bw[:, [iw]], np.zeros(len(lin.state_names)), r.t,
+                                    lambda t: gust.sample(t)[2:3])
+    for name in ("q", "w", "theta"):
+        i = lin.state_names.index(name)
+        dev = r[name] - op.states[name]
+        assert np.max(np.abs(dev - xl[:, i])) < 0.01 * np.max(np.abs(xl[:, i])), name
+    sys = lin.statespace(disturbances=True)
+    assert sys.input_labels[-3:] == ["wind_north", "wind_east", "wind_down"]
