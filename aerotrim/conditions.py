@@ -64,13 +64,26 @@ class Equilibrium(Condition):
         return {f"der_{s}": ("der", s, 0.0) for s in model.state_names}
 
 
+def _names(model):
+    """``(states, controls)`` name sets of ``model``, cached in ``model._cache`` (cleared whenever the
+    model changes) because trims in a sweep query them on every call."""
+    names = model._cache.get("condition_names")
+    if names is None:
+        names = model._cache["condition_names"] = (frozenset(model.state_names),
+                                                   frozenset(model.control_names))
+    return names
+
+
 def _check_aircraft(model):
+    if model._cache.get("condition_aircraft"):
+        return
     need = ("airspeed", "beta", "phi_dot", "theta_dot", "psi_dot", "climb_rate")
     missing = [n for n in need if n not in model.output_names]
     if missing or not all(s in model.state_names for s in _BODY_DYNAMICS):
         raise InputError("model", model.name,
                          "an aircraft model with states u, v, w, p, q, r and outputs "
                          + ", ".join(need))
+    model._cache["condition_aircraft"] = True
 
 
 def _check_speed_altitude(speed, altitude):
@@ -115,7 +128,7 @@ class Climb(Condition):
         t["theta_dot"] = ("output", "theta_dot", 0.0)
         t["psi_dot"] = ("output", "psi_dot", 0.0)
         t["climb_rate"] = ("output", "climb_rate", float(self.speed * math.sin(self.climb_angle)))
-        if "psi" not in model.state_names:
+        if "psi" not in _names(model)[0]:
             t["psi"] = ("output", "psi", float(self.heading))
         return t
 
@@ -123,17 +136,19 @@ class Climb(Condition):
         return self._base(model)
 
     def fixed_states(self, model):
+        states = _names(model)[0]
         fixed = {"north": 0.0, "east": 0.0, "altitude": float(self.altitude)}
-        if "psi" in model.state_names:
+        if "psi" in states:
             fixed["psi"] = float(self.heading)
-        return {k: v for k, v in fixed.items() if k in model.state_names}
+        return {k: v for k, v in fixed.items() if k in states}
 
     def guess(self, model):
         g = {"u": float(self.speed), "theta": float(self.climb_angle), "throttle": 0.5}
-        if "q0" in model.state_names:
+        states, controls = _names(model)
+        if "q0" in states:
             c, s = math.cos(self.climb_angle / 2), math.sin(self.climb_angle / 2)
             g.update({"q0": c, "q2": s})
-        return {k: v for k, v in g.items() if k in model.state_names + model.control_names}
+        return {k: v for k, v in g.items() if k in states or k in controls}
 
 
 @dataclass
@@ -179,9 +194,10 @@ class Turn(Climb):
         g = super().guess(model)
         n = self.load_factor if self.load_factor is not None else 1 / math.cos(self.bank_angle)
         phi = self.bank_angle if self.bank_angle is not None else math.acos(min(1.0, 1 / n))
-        if "phi" in model.state_names:
+        states = _names(model)[0]
+        if "phi" in states:
             g["phi"] = phi
-        elif "q1" in model.state_names:
+        elif "q1" in states:
             qs = [float(v) for v in _euler_quat(phi, self.climb_angle)]
             g.update(dict(zip(("q0", "q1", "q2", "q3"), qs)))
         omega = 9.80665 * math.tan(phi) / self.speed

@@ -23,6 +23,7 @@ machine, so the solvers do not limit BLAS threads themselves (measured 2026-12, 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import casadi as ca
@@ -64,7 +65,8 @@ class NewtonResult:
         r = self.residual
         if r.size == 0:
             return 0.0
-        return float(np.max(np.abs(r))) if np.all(np.isfinite(r)) else math.inf
+        m = float(np.abs(r).max())
+        return m if m < math.inf else math.inf        # NaN compares false: reported as inf
 
 
 class Buffered:
@@ -168,7 +170,9 @@ class SquareNewton:
             if lu is None:
                 Jd = np.asarray(ca.densify(J) if isinstance(J, ca.DM) else J, float)
                 try:
-                    lu = sl.lu_factor(Jd, check_finite=False)
+                    with warnings.catch_warnings():    # singularity is reported below, by name
+                        warnings.simplefilter("ignore", sl.LinAlgWarning)
+                        lu = sl.lu_factor(Jd, check_finite=False)
                 except (ValueError, np.linalg.LinAlgError):
                     lu = None
                 if lu is None or np.min(np.abs(np.diag(lu[0]))) <= 1e-14 * max(1.0, np.max(np.abs(Jd))):

@@ -176,7 +176,11 @@ class TrimProblem:
     def __init__(self, model, condition=None, parameters=None):
         self.model = model
         self.condition = Equilibrium() if condition is None else condition
-        self.p = model.parameter_vector(parameters)
+        meta = _meta(model)
+        self._meta = meta
+        self.p = meta.p0.copy()
+        for k, v in (parameters or {}).items():
+            self.p[model.parameter_index(k)] = float(v)
         self._fixed = dict(self.condition.fixed_states(model))
         self._equations = dict(self.condition.targets(model))  # name -> (kind, name, value)
         self._user = []                                         # (name, fn(xdot, x, u, p))
@@ -227,6 +231,8 @@ class TrimProblem:
 
     def guess(self, **values):
         """Initial guesses for states, controls and freed parameters by name."""
+        for k in values:
+            self.model.kind_of(k)                 # raises InputError for an unknown name
         self._user_guess.update({k: float(v) for k, v in values.items()})
         return self
 
@@ -297,38 +303,42 @@ class TrimProblem:
         return _View()
 
     def _bounds(self, free):
-        m = self.model
+        m, meta = self.model, self._meta
         nx, nu = m.nx, m.nu
         lb = np.full(2 * nx + nu + len(free), -np.inf)
         ub = np.full_like(lb, np.inf)
-        lb[nx:2 * nx + nu], ub[nx:2 * nx + nu] = _variable_bounds(m)
+        lb[nx:2 * nx + nu], ub[nx:2 * nx + nu] = meta.lb, meta.ub
         for j, n in enumerate(free):
             lb[2 * nx + nu + j], ub[2 * nx + nu + j] = self._free_params[n]
         for name, val in self._fixed.items():
-            k = m.kind_of(name)
-            i = nx + m.state_index(name) if k == "state" else 2 * nx + m.control_index(name)
+            i = meta.z_index.get(name)
+            if i is None:
+                raise InputError("fixed value", name, f"a state or control of model '{m.name}'")
             if not lb[i] <= val <= ub[i]:
                 raise InputError(name, val, f"a value within its bounds [{lb[i]:g}, {ub[i]:g}]")
             lb[i] = ub[i] = val
         return lb, ub
 
     def _initial(self, free):
-        m = self.model
-        warm = getattr(self, "_warm", None)
-        if warm is None:
-            xd0, x0, u0 = np.zeros(m.nx), m.state_vector(), m.control_vector()
-            pw, guesses = self.p, {**self._guess, **self._user_guess, **self._fixed}
+        m, meta = self.model, self._meta
+        nx = m.nx
+        if self._warm is None:
+            z0 = meta.z0.copy()
+            pw, guesses = self.p, ({**self._guess, **self._user_guess} if self._user_guess
+                                   else self._guess)
         else:
-            xd0, x0, u0, pw = (a.copy() for a in warm)
-            guesses = {**self._user_guess, **self._fixed}
+            z0 = np.concatenate(self._warm[:3])
+            pw, guesses = self._warm[3], self._user_guess
         for k, v in guesses.items():
-            kind = m.kind_of(k)
-            if kind == "state":
-                x0[m.state_index(k)] = v
-            elif kind == "control":
-                u0[m.control_index(k)] = v
+            i = meta.z_index.get(k)
+            if i is not None and i >= nx:
+                z0[i] = v
+        for k, v in self._fixed.items():
+            z0[meta.z_index[k]] = v
+        if not free:
+            return z0
         pf0 = [self._user_guess.get(n, self._guess.get(n, pw[m.parameter_index(n)])) for n in free]
-        return np.concatenate([xd0, x0, u0, pf0])
+        return np.concatenate([z0, pf0])
 
     def solve(self, tol=1e-10, options=None, method="auto"):
         """Solve; return a :class:`TrimResult` or raise :class:`TrimError`.
@@ -559,14 +569,24 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
     return out
 
 
-def _variable_bounds(model):
-    """Lower and upper bounds of the states then the controls (cached on the model)."""
-    b = model._cache.get("trim_bounds")
-    if b is None:
-        sig = model.states + model.controls
-        b = model._cache["trim_bounds"] = (np.array([s.lower for s in sig], float),
-                                           np.array([s.upper for s in sig], float))
-    return b
+class _Meta:
+    """Per-model numbers trim needs on every call, computed once (cached in ``model._cache``)."""
+
+    def __init__(self, m):
+        sig = m.states + m.controls
+        self.lb = np.array([s.lower for s in sig], float)
+        self.ub = np.array([s.upper for s in sig], float)
+        self.p0 = m.parameter_values
+        self.z0 = np.concatenate([np.zeros(m.nx), m.state_vector(), m.control_vector()])
+        # position in z = (xdot, x, u) of every state and control name
+        self.z_index = {s.name: m.nx + i for i, s in enumerate(sig)}
+
+
+def _meta(model):
+    meta = model._cache.get("trim_meta")
+    if meta is None:
+        meta = model._cache["trim_meta"] = _Meta(model)
+    return meta
 
 
 class _Compiled:
@@ -627,6 +647,8 @@ class _Compiled:
         self._zf, self._g_eq, self._g = ZF, g_eq, ca.vertcat(g_eq, g_in)
         self._f = self.objective(U)
         self.square = self.n_eq == len(self.free_idx)
+        znames = [f"der_{s}" for s in m.state_names] + m.state_names + m.control_names + list(free)
+        self.free_names = [znames[i] for i in self.free_idx]
         self._newton = None
         self._ipopt = {}
         self._names = None
@@ -654,7 +676,7 @@ class _Compiled:
         out = []
         bad = np.flatnonzero((zf < lbf) | (zf > ubf))
         for k in bad:
-            out.append(f"unknown {int(self.free_idx[k])} = {zf[k]:.6g} not in [{lbf[k]:.6g}, {ubf[k]:.6g}]")
+            out.append(f"{self.free_names[k]} = {zf[k]:.6g} not in [{lbf[k]:.6g}, {ubf[k]:.6g}]")
         for j, (name, _, lo, hi) in enumerate(self.ineq):
             if not lo <= g_in[j] <= hi:
                 out.append(f"{name} = {g_in[j]:.6g} not in [{lo:.6g}, {hi:.6g}]")

@@ -1,49 +1,65 @@
-"""Trim: aerotrim (Ipopt, exact Jacobian and Hessian) against scipy.optimize.fsolve with a
-finite-difference Jacobian on the same residual equations, Navion at several conditions.
+"""Trim: aerotrim (cached problem, Newton on the exact Jacobian) against scipy.optimize.fsolve with a
+finite-difference Jacobian on the same, prebuilt residual equations; Navion at several conditions and
+a continuation sweep over speed.
 
-Prints, per condition, wall time (median of repeats) and iteration / function-evaluation counts,
-and their ratios (fsolve / aerotrim). Run: python benchmarks/trim.py
+Baselines (built before any timing starts, never inside it):
+
+* ``fsolve``: MINPACK hybrd with a forward-difference Jacobian on the prebuilt CasADi residual
+  Function of the free unknowns, called the ordinary way (numpy in, numpy out);
+* ``fsolve-buf``: the same, with the residual evaluated through a preallocated CasADi buffer
+  (aerotrim.numerics.Buffered), the fastest way to call it from Python. The strictest baseline.
+
+Both start from aerotrim's initial guess and use ``xtol = 1e-13``, which brings their largest residual
+to the 1e-12 level of aerotrim's (both residuals are printed). Times are medians of ``repeats`` runs.
+
+Columns: ``cold`` = first trim of a structure (builds and caches the problem), ``cached`` = a repeated
+``at.trim`` call (default initial guess), ``warm`` = the same started from the previous trim
+(``guess=op``), ``ipopt`` = ``method="ipopt"`` on the cached problem; ``it`` = Newton (or Ipopt)
+iterations, ``nfev`` = fsolve residual evaluations. Ratios are baseline time / aerotrim cached time.
+
+Run: python benchmarks/trim.py [repeats]
 """
 
-import time
+import sys
 
 import casadi as ca
 import numpy as np
 from scipy.optimize import fsolve
 
 import aerotrim as at
+from aerotrim.numerics import Buffered
+from aerotrim.trim import trim_sweep
+
+from _common import header, median_time
 
 
-def timed(fn, repeats):
-    ts = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        ts.append(time.perf_counter() - t0)
-    return out, float(np.median(ts))
-
-
-def fsolve_trim(tp):
-    """The same square system (model + condition equations) solved by fsolve with FD Jacobian."""
-    z, g, _, labels, n_eq, _, free = tp._build()
+def residual_functions(ac, cond):
+    """The trim equations of ``cond`` in its free unknowns as a prebuilt CasADi Function (numbers
+    substituted), its buffered twin and aerotrim's initial guess."""
+    tp = at.TrimProblem(ac, cond)
+    z, g, _, _, n_eq, _, free = tp._build()
     lbx, ubx = tp._bounds(free)
-    free_idx = np.where(lbx < ubx)[0]
+    fi = np.flatnonzero(lbx < ubx)
     z0 = np.clip(tp._initial(free), lbx, ubx)
-    zfix = np.where(lbx == ubx, lbx, z0)
-    G = ca.Function("g", [z], [g[:n_eq]])
-
-    def residual(zf):
-        zz = zfix.copy()
-        zz[free_idx] = zf
-        return np.array(G(zz)).ravel()
-
-    if len(free_idx) != n_eq:
-        raise RuntimeError(f"not square: {len(free_idx)} unknowns, {n_eq} equations")
-    sol, info, ier, msg = fsolve(residual, z0[free_idx], full_output=True, xtol=1e-13)
-    return np.max(np.abs(residual(sol))), info["nfev"], ier
+    zf = ca.SX.sym("zf", len(fi))
+    zz = ca.SX(ca.DM(np.where(lbx == ubx, lbx, 0.0)))
+    for k, i in enumerate(fi):
+        zz[i] = zf[k]
+    G = ca.Function("g", [zf], [ca.substitute(g[:n_eq], z, zz)])
+    if len(fi) != n_eq:
+        raise RuntimeError(f"not square: {len(fi)} unknowns, {n_eq} equations")
+    return G, Buffered(G), z0[fi]
 
 
-def main(repeats=5):
+def run_fsolve(fun, z0):
+    sol, info, ier, _ = fsolve(fun, z0, full_output=True, xtol=1e-13)
+    return sol, info["nfev"], ier
+
+
+def main(repeats=7):
+    repeats = max(int(repeats), 3)
+    header("Trim: aerotrim (cached problem, exact-Jacobian Newton) vs fsolve (FD Jacobian) on the "
+           "prebuilt residual, Navion")
     ac = at.load("navion")
     cases = {
         "level 53.64 m/s": at.LevelFlight(speed=53.64, altitude=0.0),
@@ -51,20 +67,69 @@ def main(repeats=5):
         "turn 30 deg bank": at.Turn(speed=53.64, altitude=1000.0, bank_angle=0.5236),
         "pull-up n = 2.5": at.PullUp(speed=53.64, altitude=0.0, load_factor=2.5),
     }
-    print(f"{'condition':<20s} {'aerotrim s':>11s} {'solve s':>8s} {'iter':>5s} {'residual':>9s} | "
-          f"{'fsolve s':>9s} {'nfev':>5s} {'residual':>9s} | {'time ratio':>10s} {'solve ratio':>11s} "
-          f"{'eval ratio':>10s}")
+    drop = lambda: ac._cache.pop("trim_problems", None)          # noqa: E731  (forces a rebuild)
+    us = 1e6
+    print(f"{'condition':<17s} {'cold us':>8s} {'cached us':>9s} {'it':>3s} {'warm us':>8s} {'it':>3s} "
+          f"{'ipopt us':>8s} {'it':>3s} {'residual':>8s} | {'fsolve us':>9s} {'buf us':>7s} {'nfev':>4s} "
+          f"{'residual':>8s} | {'x fsolve':>8s} {'x buf':>6s}")
     for name, cond in cases.items():
-        op, t_at = timed(lambda: at.trim(ac, cond), repeats)
-        tp = at.TrimProblem(ac, cond)
-        (res_fs, nfev, ier), t_fs = timed(lambda: fsolve_trim(tp), repeats)
-        # aerotrim's time includes building the NLP; the fsolve side reuses a compiled residual
-        print(f"{name:<20s} {t_at:11.4f} {op.solve_time:8.4f} {op.iterations:5d} {op.max_residual:9.1e} | "
-              f"{t_fs:9.4f} {nfev:5d} {res_fs:9.1e} | {t_fs / t_at:10.2f} {t_fs / op.solve_time:11.2f} "
-              f"{nfev / max(op.iterations, 1):10.1f}")
-    print("time ratio = fsolve / aerotrim including the NLP build; solve ratio = fsolve / Ipopt call "
-          "alone; eval ratio = fsolve residual evaluations per Ipopt iteration (> 1 favours aerotrim)")
+        t_cold, _ = median_time(lambda: at.trim(ac, cond), repeats, setup=drop)
+        op = at.trim(ac, cond)
+        t_rep, op = median_time(lambda: at.trim(ac, cond), max(repeats, 50))
+        t_warm, opw = median_time(lambda: at.trim(ac, cond, guess=op), max(repeats, 50))
+        t_ip, opi = median_time(lambda: at.trim(ac, cond, method="ipopt"), repeats)
+        G, Gb, z0 = residual_functions(ac, cond)
+        f_plain = lambda zf: np.asarray(G(zf)).ravel()          # noqa: E731
+        f_buf = lambda zf: Gb(zf)[0]                            # noqa: E731
+        t_fs, (sol, nfev, _) = median_time(lambda: run_fsolve(f_plain, z0), repeats)
+        t_fb, _ = median_time(lambda: run_fsolve(f_buf, z0), max(repeats, 20))
+        res_fs = float(np.max(np.abs(f_plain(sol))))
+        print(f"{name:<17s} {t_cold * us:8.0f} {t_rep * us:9.0f} {op.iterations:3d} {t_warm * us:8.0f} "
+              f"{opw.iterations:3d} {t_ip * us:8.0f} {opi.iterations:3d} {op.max_residual:8.1e} | "
+              f"{t_fs * us:9.0f} {t_fb * us:7.0f} {nfev:4d} {res_fs:8.1e} | {t_fs / t_rep:8.1f} "
+              f"{t_fb / t_rep:6.1f}")
 
+    # continuation sweep: 20 speeds, each trim started from its neighbour
+    speeds = np.linspace(40.0, 70.0, 20)
+    conds = [at.LevelFlight(speed=float(v), altitude=0.0) for v in speeds]
+    sweep = lambda: trim_sweep(ac, conds)                     # noqa: E731
+    t_cold, _ = median_time(sweep, repeats, setup=drop)
+    t_sw, ops = median_time(sweep, repeats)
+    t_sw0, ops0 = median_time(lambda: trim_sweep(ac, conds, predictor=False), repeats)
+    t_loop, _ = median_time(lambda: [at.trim(ac, c) for c in conds], repeats)
+    fns = [residual_functions(ac, c) for c in conds]            # prebuilt, outside the timing
+
+    def fsolve_sweep(buffered, warm):
+        zprev, nfev, worst = fns[0][2], 0, 0.0
+        for G, Gb, z0 in fns:
+            f = (lambda zf, Gb=Gb: Gb(zf)[0]) if buffered else (lambda zf, G=G: np.asarray(G(zf)).ravel())
+            zprev, n, _ = run_fsolve(f, zprev if warm else z0)
+            nfev += n
+            worst = max(worst, float(np.max(np.abs(f(zprev)))))
+        return nfev, worst
+
+    # fsolve from the neighbour needs more evaluations than from aerotrim's default guess (its first
+    # FD Jacobian at a near-root is poor), so the baseline is the faster of the two starts
+    t_fw, (nfev_w, res_fw) = median_time(lambda: fsolve_sweep(False, True), repeats)
+    t_fc, (nfev_c, res_fc) = median_time(lambda: fsolve_sweep(False, False), repeats)
+    t_fbw, _ = median_time(lambda: fsolve_sweep(True, True), repeats)
+    t_fbc, _ = median_time(lambda: fsolve_sweep(True, False), repeats)
+    its = sum(o.iterations for o in ops)
+    its0 = sum(o.iterations for o in ops0)
+    res_at = max(o.max_residual for o in ops)
+    print(f"\nsweep: 20 level trims, 40-70 m/s, each warm-started from the previous one (per sweep)")
+    print(f"  aerotrim trim_sweep, secant predictor   {t_sw * 1e3:7.2f} ms  {its:3d} Newton iterations  "
+          f"max residual {res_at:.1e}  (cold, incl. build: {t_cold * 1e3:.2f} ms)")
+    print(f"  aerotrim trim_sweep, previous trim      {t_sw0 * 1e3:7.2f} ms  {its0:3d} Newton iterations")
+    print(f"  aerotrim at.trim loop, default guesses  {t_loop * 1e3:7.2f} ms")
+    print(f"  fsolve, warm-started                     {t_fw * 1e3:7.2f} ms  {nfev_w:4d} evaluations      "
+          f"max residual {res_fw:.1e}")
+    print(f"  fsolve, default guesses                  {t_fc * 1e3:7.2f} ms  {nfev_c:4d} evaluations      "
+          f"max residual {res_fc:.1e}")
+    print(f"  fsolve-buf, warm-started / default       {t_fbw * 1e3:7.2f} ms / {t_fbc * 1e3:.2f} ms")
+    t_fs, t_fb = min(t_fw, t_fc), min(t_fbw, t_fbc)
+    print(f"  ratio best fsolve / aerotrim sweep: {t_fs / t_sw:.1f}x; best fsolve-buf / aerotrim sweep: "
+          f"{t_fb / t_sw:.1f}x (target >= 5x for repeated trims)")
 
 if __name__ == "__main__":
-    main()
+    main(*sys.argv[1:2])
