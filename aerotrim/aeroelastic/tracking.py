@@ -6,7 +6,8 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["mac", "check_speeds", "damping_g", "pick_branch", "first_crossing", "ONSET"]
+__all__ = ["mac", "check_speeds", "damping_g", "pick_branch", "assign_branches", "first_crossing",
+           "ONSET"]
 
 #: a branch counts as unstable once its damping g exceeds this (uncoupled modes sit at 0 +- 1e-14)
 ONSET = 1e-9
@@ -52,6 +53,54 @@ def pick_branch(eigs, vecs, s_ref, phi_ref, taken=()):
         if sc > score:
             best, score = i, sc
     return best
+
+
+def assign_branches(eigs, vecs, refs, tie=1e-9):
+    """Indices of the eigenpairs continuing several branches at once, one root per branch.
+
+    Each branch ``(s_ref, phi_ref)`` of ``refs``, in order, takes the free root with the best
+    :func:`pick_branch` score (MAC with the reference shape over ``1 + |s - s_ref| / |s_ref|``;
+    candidates Im(s) >= 0). Roots already taken by an earlier branch are not candidates, and an
+    exact tie (scores equal to ``tie``, relative: the mirror pair ``+-sigma + i omega`` of a
+    coalescence of undamped modes) goes to the root with the larger real part, so the first branch
+    of a merging pair is the one that turns unstable.
+
+    Parameters
+    ----------
+    eigs : ndarray (m,)
+        Eigenvalues s (1/s).
+    vecs : ndarray (n, m)
+        Their (modal part of the) eigenvectors, by column.
+    refs : list of (complex, ndarray (n,))
+        Reference root and shape of each branch.
+
+    Returns
+    -------
+    list of int
+        One column of ``eigs`` per branch (or None if a branch has no candidate left).
+    """
+    eigs = np.asarray(eigs, complex)
+    vecs = np.asarray(vecs, complex)
+    nv = np.einsum("ij,ij->j", vecs.conj(), vecs).real
+    free = np.ones(eigs.size, bool)
+    out = []
+    for s_ref, phi_ref in refs:
+        scale = max(abs(s_ref), 1e-6)
+        phi_ref = np.asarray(phi_ref, complex)
+        den = nv * np.vdot(phi_ref, phi_ref).real
+        with np.errstate(invalid="ignore", divide="ignore"):
+            m = np.where(den > 0, abs(phi_ref.conj() @ vecs) ** 2 / den, 0.0)
+        score = m / (1.0 + abs(eigs - s_ref) / scale)
+        score[~free | (eigs.imag < -1e-9 * scale)] = -np.inf
+        best = score.max() if score.size else -np.inf
+        if not np.isfinite(best):
+            out.append(None)
+            continue
+        tied = np.flatnonzero(score >= best - tie * abs(best))
+        i = int(tied[np.argmax(eigs[tied].real)]) if tied.size > 1 else int(tied[0])
+        free[i] = False
+        out.append(i)
+    return out
 
 
 def first_crossing(speeds, g, frequency=None):
