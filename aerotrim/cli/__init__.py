@@ -165,6 +165,32 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"aerotrim: warning: {kind}{_one_line(message)}", file=sys.stderr)
 
 
+class _QuietStderr:
+    """stderr without CasADi's C++ warning lines (NaN detected, KeyboardInterruptException): the
+    command's own one-line error says what went wrong. ``AEROTRIM_DEBUG=1`` keeps them."""
+
+    def __init__(self, stream):
+        self.stream = stream
+        self.pending = ""
+
+    def write(self, text):
+        self.pending += text
+        *lines, self.pending = self.pending.split("\n")
+        for line in lines:
+            if not (line.startswith("CasADi - ") and "WARNING" in line):
+                self.stream.write(line + "\n")
+        return len(text)
+
+    def flush(self):
+        if self.pending and not self.pending.startswith("CasADi - "):
+            self.stream.write(self.pending)
+            self.pending = ""
+        self.stream.flush()
+
+    def __getattr__(self, name):
+        return getattr(self.stream, name)
+
+
 def _interrupted():
     print("aerotrim: interrupted (Ctrl-C)", file=sys.stderr)
     return 130
@@ -185,6 +211,9 @@ def main(argv=None):
         previous = None
     old_show = warnings.showwarning
     warnings.showwarning = _show_warning
+    old_stderr = sys.stderr
+    if not os.environ.get("AEROTRIM_DEBUG"):
+        sys.stderr = _QuietStderr(old_stderr)
     try:
         rc = args.func(args)
         if interrupt_requested():  # a solver swallowed the Ctrl-C
@@ -215,6 +244,9 @@ def main(argv=None):
               "AEROTRIM_DEBUG=1 shows the traceback)", file=sys.stderr)
         return 1
     finally:
+        if isinstance(sys.stderr, _QuietStderr):
+            sys.stderr.flush()
+        sys.stderr = old_stderr
         warnings.showwarning = old_show
         if previous is not None:
             signal.signal(signal.SIGINT, previous)

@@ -8,45 +8,110 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .common import add_force, atomic_path, check_directory, count, finite_float, out_file, speeds_triple
 
 __all__ = ["register", "flutter_command", "analyse"]
+
+
+_EPILOG = """examples:
+  aerotrim flutter typical_section_hp                          p-k, Theodorsen, the problem's speeds
+  aerotrim flutter goland_wing --speeds 100 200 51 --json
+  aerotrim flutter goland_wing --method state-space --aero peters --inflow 4
+  aerotrim flutter goland_wing --method state-space --rfa ms --lags 4
+  aerotrim flutter goland_wing --plot goland_vg.png --force
+  aerotrim flutter patil_hale_wing_nonlinear --nonlinear --root-angle 0.02 --gravity
+
+Flags that do nothing in the chosen mode are refused: --root-angle/--gravity need --nonlinear,
+--inflow needs Peters aerodynamics, --lags needs --rfa, --aero is not used with --rfa."""
+
+#: problem kinds ``aerotrim flutter`` handles (flexible wings with --nonlinear)
+FLUTTER_KINDS = ("typical_section", "clamped_wing", "flexible_wing")
 
 
 def register(subparsers):
     """Add the ``flutter`` sub-command."""
     p = subparsers.add_parser(
-        "flutter", help="flutter and divergence speed of a section or wing (V-g / V-f data)")
-    p.add_argument("problem", help="built-in problem name or path to a .toml file")
+        "flutter", help="flutter and divergence speed of a section or wing (V-g / V-f data)",
+        description="Flutter and divergence speeds of a typical section or a clamped wing "
+                    "(or a flexible wing about its nonlinear equilibrium with --nonlinear).",
+        epilog=_EPILOG)
+    p.add_argument("problem", help="built-in problem name (see 'aerotrim problems') or path to a .toml file")
     p.add_argument("--aero", choices=["theodorsen", "peters", "quasi-steady", "jones", "steady"],
-                   default=None, help="aerodynamics (default: theodorsen; peters for state-space)")
-    p.add_argument("--method", choices=["pk", "k", "state-space"], default="pk")
-    p.add_argument("--speeds", nargs=3, type=float, metavar=("START", "STOP", "COUNT"),
-                   help="airspeed sweep in m/s (default: the problem's 'speeds')")
-    p.add_argument("--inflow", type=int, default=6, metavar="N", help="Peters inflow states (default 6)")
+                   default=None,
+                   help="unsteady aerodynamics: Theodorsen C(k), Peters finite-state inflow, "
+                        "quasi-steady, R.T. Jones two-lag, steady (default: theodorsen; peters for "
+                        "state-space)")
+    p.add_argument("--method", choices=["pk", "k", "state-space"], default=None,
+                   help="pk: p-k iteration with mode tracking (default); k: V-g method; "
+                        "state-space: eigenvalues of the time-domain model")
+    p.add_argument("--speeds", nargs=3, type=finite_float, metavar=("START", "STOP", "COUNT"),
+                   help="airspeed sweep in m/s, COUNT points (default: the problem's 'speeds')")
+    p.add_argument("--inflow", type=count, default=None, metavar="N",
+                   help="Peters inflow states (default 6; only with Peters aerodynamics)")
     p.add_argument("--rfa", choices=["roger", "ms"], default=None,
                    help="with --method state-space: rational-function (Roger / minimum-state) model")
-    p.add_argument("--lags", type=int, default=4, metavar="N", help="RFA lag terms (default 4)")
+    p.add_argument("--lags", type=count, default=None, metavar="N",
+                   help="with --rfa: RFA lag terms (default 4)")
     p.add_argument("--nonlinear", action="store_true",
-                   help="geometrically nonlinear beam flutter about the static equilibrium")
-    p.add_argument("--root-angle", type=float, default=0.0, metavar="A",
-                   help="with --nonlinear: root angle of attack (rad)")
+                   help="geometrically nonlinear beam flutter about the static equilibrium "
+                        "(flexible_wing problems)")
+    p.add_argument("--root-angle", type=finite_float, default=None, metavar="A",
+                   help="with --nonlinear: root angle of attack (rad, default 0)")
     p.add_argument("--gravity", action="store_true", help="with --nonlinear: include gravity")
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
-    p.add_argument("--plot", default=None, metavar="FILE", help="save the V-g / V-f plot")
+    p.add_argument("--plot", default=None, metavar="FILE", help="save the V-g / V-f plot (.png, .pdf, .svg)")
+    add_force(p)
     p.set_defaults(func=flutter_command)
 
 
 def _speeds(args, system=None):
     if args.speeds is not None:
-        start, stop, count = args.speeds
-        if not float(count).is_integer() or count < 2 or not 0 < start < stop:
-            raise InputError("--speeds", list(args.speeds),
-                             "START STOP COUNT with 0 < START < STOP (m/s) and an integer COUNT >= 2")
-        return (start, stop, int(count))
+        return speeds_triple(args.speeds)
     speeds = getattr(system, "speeds", None)
     if speeds is None:
-        raise InputError("--speeds", None, "START STOP COUNT (the problem file has no 'speeds')")
+        raise InputError("--speeds", None,
+                         f"START STOP COUNT in m/s ({args.problem} gives no 'speeds'), "
+                         "e.g. --speeds 50 250 101")
     return speeds
+
+
+def _check_flags(args, kind):
+    """Refuse flags that would do nothing in the chosen mode, saying why."""
+    if kind not in FLUTTER_KINDS:
+        raise InputError("problem kind", kind,
+                         f"one of {', '.join(FLUTTER_KINDS)} for 'aerotrim flutter' ({args.problem} is "
+                         f"a {kind}; 'aerotrim analyse {args.problem}' runs its analysis)")
+    if kind == "flexible_wing" and not args.nonlinear:
+        raise InputError("--nonlinear", False,
+                         f"--nonlinear for the flexible_wing problem {args.problem} (its flutter is "
+                         "computed about the nonlinear static equilibrium)")
+    if args.nonlinear:
+        if kind != "flexible_wing":
+            raise InputError("--nonlinear", True, f"a flexible_wing problem ({args.problem} is a {kind})")
+        for flag, value in (("--method", args.method), ("--aero", args.aero), ("--rfa", args.rfa),
+                            ("--inflow", args.inflow), ("--lags", args.lags)):
+            if value is not None:
+                raise InputError(flag, value, "to be left out with --nonlinear (the nonlinear beam "
+                                 "uses its own strip aerodynamics with Peters inflow)")
+        return
+    if args.root_angle is not None or args.gravity:
+        flag = "--root-angle" if args.root_angle is not None else "--gravity"
+        raise InputError(flag, args.root_angle if args.root_angle is not None else True,
+                         "--nonlinear (a linear flutter analysis has no static deflection)")
+    method = args.method or "pk"
+    if args.rfa is not None:
+        if method != "state-space":
+            raise InputError("--rfa", args.rfa, "to be used with --method state-space")
+        for flag, value in (("--aero", args.aero), ("--inflow", args.inflow)):
+            if value is not None:
+                raise InputError(flag, value, "to be left out with --rfa (the aerodynamics are the "
+                                 "rational-function fit of the strip-theory GAFs)")
+    elif args.lags is not None:
+        raise InputError("--lags", args.lags, "--rfa roger|ms (lags are rational-function terms)")
+    aero = args.aero or ("peters" if method == "state-space" else "theodorsen")
+    if args.inflow is not None and args.rfa is None and aero != "peters":
+        raise InputError("--inflow", args.inflow,
+                         f"--aero peters (inflow states do nothing with {aero} aerodynamics)")
 
 
 def _optional(module, what):
@@ -61,33 +126,47 @@ def _optional(module, what):
 def _run(args):
     from .. import load
     from ..aeroelastic import flutter
+    from ..problems import read_problem
+    kind = read_problem(args.problem)["kind"]
+    _check_flags(args, kind)
     if args.nonlinear:
+        from ..errors import SolveError
+        from .static import name_equations
         mod = _optional("aerotrim.beam.aeroelastic", "--nonlinear")
-        return mod.nonlinear_flutter(args.problem, root_angle=args.root_angle, gravity=args.gravity,
-                                     speeds=_speeds(args, None) if args.speeds is not None else None)
+        wing = mod.as_wing(args.problem)
+        try:
+            return mod.nonlinear_flutter(wing, root_angle=args.root_angle or 0.0, gravity=args.gravity,
+                                         speeds=_speeds(args, None) if args.speeds is not None else None)
+        except SolveError as exc:
+            raise name_equations(exc, wing) from None
     system = load(args.problem)
     speeds = _speeds(args, system)
+    method = args.method or "pk"
     if args.rfa is not None:
-        if args.method != "state-space":
-            raise InputError("--rfa", args.rfa, "to be used with --method state-space")
         mod = _optional("aerotrim.ase.flutter", "--rfa")
-        return mod.rfa_flutter(system, rfa=args.rfa, lags=args.lags, speeds=speeds)
-    aero = args.aero or ("peters" if args.method == "state-space" else "theodorsen")
-    return flutter(system, method=args.method, aero=aero, speeds=speeds, n_inflow=args.inflow)
+        return mod.rfa_flutter(system, rfa=args.rfa, lags=args.lags or 4, speeds=speeds)
+    aero = args.aero or ("peters" if method == "state-space" else "theodorsen")
+    return flutter(system, method=method, aero=aero, speeds=speeds,
+                   n_inflow=6 if args.inflow is None else args.inflow)
 
 
 def flutter_command(args):
-    """Run ``aerotrim flutter``: print (or emit as JSON) the flutter result, optionally plot it."""
+    """Run ``aerotrim flutter``: print (or emit as JSON) the flutter result, optionally plot it.
+
+    The ``--plot`` destination is checked before the sweep and written atomically.
+    """
     from . import emit_json
+    plot = out_file(args, "plot", "--plot", suffixes=(".png", ".pdf", ".svg", ".jpg"))
     res = _run(args)
-    if args.plot:
-        res.plot(args.plot)
+    if plot is not None:
+        with atomic_path(plot) as tmp:
+            res.plot(tmp)
     if args.json:
         emit_json(res.to_dict())
     else:
         print(res)
-        if args.plot:
-            print(f"V-g / V-f plot written to {args.plot}")
+        if plot is not None:
+            print(f"V-g / V-f plot written to {plot}")
     return 0
 
 
@@ -95,9 +174,11 @@ def analyse(args):
     """``aerotrim analyse`` for ``typical_section`` and ``clamped_wing`` problems."""
     from .. import load
     from ..aeroelastic import flutter
+    from ..problems import read_problem
+    stem = Path(str(read_problem(args.problem)["name"])).name
+    out = check_directory(args.out or "aerotrim-out", "--out", (f"{stem}_vg.png",),
+                          getattr(args, "force", False))
     system = load(args.problem)
-    out = Path(args.out) if args.out else Path("aerotrim-out")
-    out.mkdir(parents=True, exist_ok=True)
     modal = system.modal
     print(f"{system.name}: natural modes (in vacuo)")
     print("  mode             rad/s        Hz")
@@ -108,7 +189,8 @@ def analyse(args):
         raise InputError(f"{system.name}.speeds", None, "[start, stop, count] in the problem file")
     res = flutter(system, method="pk", aero="theodorsen", speeds=speeds)
     print(res)
-    path = out / f"{Path(str(system.name)).name}_vg.png"
-    res.plot(str(path))
+    path = out / f"{stem}_vg.png"
+    with atomic_path(path) as tmp:
+        res.plot(tmp)
     print(f"V-g / V-f plot written to {path}")
     return 0

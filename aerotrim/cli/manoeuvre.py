@@ -2,38 +2,59 @@
 
 from __future__ import annotations
 
+from .common import add_force, atomic_path, check_directory, count, out_file
+
+_EPILOG = """examples:
+  aerotrim manoeuvre manoeuvres/navion_pullup
+  aerotrim manoeuvre manoeuvres/navion_roll --intervals 50 --json
+  aerotrim manoeuvre my_spec.toml --plot pullup.png --out pullup.npz --force
+
+Ctrl-C stops the solve (exit 130); the --plot/--out destinations are checked before solving."""
+
 
 def register(sub):
+    """Add the ``manoeuvre`` sub-command."""
     p = sub.add_parser("manoeuvre", aliases=["maneuver"],
-                       help="solve an optimal-control manoeuvre (kind = 'manoeuvre' problem file)")
-    p.add_argument("spec", help="built-in name (e.g. manoeuvres/navion_pullup) or path to a .toml file")
+                       help="solve an optimal-control manoeuvre (kind = 'manoeuvre' problem file)",
+                       description="Solve a minimum-time / minimum-effort manoeuvre from a spec "
+                                   "(kind = 'manoeuvre') by direct collocation or multiple "
+                                   "shooting with Ipopt.", epilog=_EPILOG)
+    p.add_argument("spec", help="built-in name (e.g. manoeuvres/navion_pullup, see 'aerotrim problems') "
+                                "or path to a .toml file")
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: status, final_time, objective, iterations, "
                         "solve_time, max_defect")
-    p.add_argument("--plot", default=None, metavar="FILE", help="save the time histories to FILE")
+    p.add_argument("--plot", default=None, metavar="FILE", help="save the time histories to FILE (.png, .pdf, .svg)")
     p.add_argument("--out", default=None, metavar="FILE.npz", help="save the trajectories (.npz)")
-    p.add_argument("--intervals", type=int, default=None, help="override the spec's interval count")
+    p.add_argument("--intervals", type=count, default=None, metavar="N",
+                   help="override the spec's [method] intervals (1 to 100000)")
+    add_force(p)
     p.set_defaults(func=cmd_manoeuvre)
 
 
 def cmd_manoeuvre(args):
+    """Run ``aerotrim manoeuvre`` (outputs checked before the solve, written atomically)."""
     from aerotrim.cli import emit_json
     from aerotrim.errors import InputError
     from aerotrim.problems import load, read_problem
     kind = read_problem(args.spec)["kind"]
     if kind != "manoeuvre":
         raise InputError("problem kind", kind, "'manoeuvre' for 'aerotrim manoeuvre'")
+    plot = out_file(args, "plot", "--plot", suffixes=(".png", ".pdf", ".svg", ".jpg"))
+    out = out_file(args, "out", "--out", suffixes=(".npz",))
+    if plot is not None and out is not None and plot.resolve() == out.resolve():
+        raise InputError("--out", str(out), "a file different from --plot")
     ocp = load(args.spec)
     method = ocp.method
     if args.intervals is not None:
-        if args.intervals < 1:
-            raise InputError("--intervals", args.intervals, "a positive integer")
         method.intervals = args.intervals
     sol = ocp.solve(method)
-    if args.plot:
-        sol.plot(args.plot)
-    if args.out:
-        sol.save(args.out)
+    if plot is not None:
+        with atomic_path(plot) as tmp:
+            sol.plot(tmp)
+    if out is not None:
+        with atomic_path(out) as tmp:
+            sol.save(tmp)
     if args.json:
         emit_json(sol.to_dict())
     else:
@@ -46,15 +67,16 @@ def cmd_manoeuvre(args):
 
 def analyse(args):
     """``aerotrim analyse <manoeuvre spec>``: solve, then write the plot and trajectories to --out."""
-    from pathlib import Path
-
-    from aerotrim.problems import load
+    from aerotrim.problems import load, read_problem
+    name = read_problem(args.problem)["name"]
+    files = (f"{name}.png", f"{name}.npz")
+    out = check_directory(args.out or "aerotrim-out", "--out", files, getattr(args, "force", False))
     ocp = load(args.problem)
     sol = ocp.solve()
-    out = Path(args.out or "aerotrim-out")
-    out.mkdir(parents=True, exist_ok=True)
-    sol.plot(out / f"{ocp.name}.png")
-    sol.save(out / f"{ocp.name}.npz")
+    with atomic_path(out / files[0]) as tmp:
+        sol.plot(tmp)
+    with atomic_path(out / files[1]) as tmp:
+        sol.save(tmp)
     print(sol)
     print(f"wrote {out / (ocp.name + '.png')} and {out / (ocp.name + '.npz')}")
     return 0

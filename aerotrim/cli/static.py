@@ -5,19 +5,28 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import re
+
 import numpy as np
 
-__all__ = ["register", "static_command", "analyse"]
+from ..errors import SolveError
+from .common import atomic_path, check_directory, finite_float, positive_float
+
+__all__ = ["register", "static_command", "analyse", "name_equations"]
 
 
 def register(subparsers):
     """Add the ``static`` sub-command."""
     p = subparsers.add_parser(
-        "static", help="nonlinear static aeroelastic equilibrium of a flexible wing")
+        "static", help="nonlinear static aeroelastic equilibrium of a flexible wing",
+        description="Nonlinear static aeroelastic equilibrium of a flexible_wing problem: tip "
+                    "displacement and twist, root loads.",
+        epilog="examples:\n  aerotrim static patil_hale_wing_nonlinear --speed 25 --root-angle 0.02\n"
+               "  aerotrim static patil_hale_wing_nonlinear --speed 25 --root-angle 0 --gravity --json")
     p.add_argument("problem", help="built-in problem name or path to a .toml file (kind flexible_wing)")
-    p.add_argument("--speed", type=float, default=None, metavar="V",
+    p.add_argument("--speed", type=positive_float, default=None, metavar="V",
                    help="airspeed in m/s (default: the problem's [flight] speed)")
-    p.add_argument("--root-angle", type=float, default=None, metavar="A",
+    p.add_argument("--root-angle", type=finite_float, default=None, metavar="A",
                    help="root angle of attack in rad, nose up (default: the problem's)")
     p.add_argument("--gravity", action="store_true", help="include the weight (9.80665 m/s^2)")
     p.add_argument("--json", action="store_true",
@@ -28,7 +37,33 @@ def register(subparsers):
 
 def _wing(problem):
     from ..beam.aeroelastic import as_wing
+    from ..errors import InputError
+    from ..problems import read_problem
+    kind = read_problem(problem)["kind"]
+    if kind != "flexible_wing":
+        raise InputError("problem kind", kind, f"'flexible_wing' for a nonlinear static solve "
+                         f"('aerotrim analyse {problem}' runs the analysis of a {kind})")
     return as_wing(problem)
+
+
+def name_equations(exc, wing, speed=None):
+    """A :class:`SolveError` whose "equation k" lines name the strain equation by its signal.
+
+    Equation ``k`` of the static residual is the equilibrium of strain ``k``
+    (``wing_e3_twist``: twist of element 3 of member ``wing``). ``speed`` adds which parameter
+    makes the equilibrium unreachable.
+    """
+    names = list(getattr(wing, "state_names", []))
+
+    def label(m):
+        k = int(m.group(1))
+        return f"the equilibrium of strain {names[k]}" if 0 <= k < len(names) else m.group(0)
+
+    lines = [re.sub(r"equation (-?\d+)", label, d) for d in exc.diagnostics]
+    if speed is not None:
+        lines.append(f"speed = {speed:g} m/s: the loads at this speed may have no equilibrium "
+                     "(past divergence or beyond the beam's range); try a lower --speed or --root-angle")
+    return SolveError(exc.what, exc.status, lines)
 
 
 def static_command(args):
@@ -38,8 +73,11 @@ def static_command(args):
     wing = _wing(args.problem)
     speed = wing.parameter_values[0] if args.speed is None else args.speed
     angle = wing.parameter_values[2] if args.root_angle is None else args.root_angle
-    eq = static_aeroelastic(wing, speed=speed, root_angle=angle,
-                            gravity=True if args.gravity else wing.parameter_values[3] > 0)
+    try:
+        eq = static_aeroelastic(wing, speed=speed, root_angle=angle,
+                                gravity=True if args.gravity else wing.parameter_values[3] > 0)
+    except SolveError as exc:
+        raise name_equations(exc, wing, speed) from None
     if args.json:
         d = eq.summary()
         d["iterations"] = eq.iterations
@@ -82,22 +120,30 @@ def plot_deformed(eq, path):
 def analyse(args):
     """``aerotrim analyse`` for ``flexible_wing``: modes, static equilibrium, nonlinear flutter."""
     from ..beam.aeroelastic import nonlinear_flutter, static_aeroelastic
+    from ..problems import read_problem
+    name = read_problem(args.problem)["name"]
+    files = (f"{name}_deformed.png", f"{name}_vg.png")
+    out = check_directory(args.out or "aerotrim-out", "--out", files, getattr(args, "force", False))
     wing = _wing(args.problem)
-    out = Path(args.out) if args.out else Path("aerotrim-out")
-    out.mkdir(parents=True, exist_ok=True)
     modes = wing.modes(n=6)
     print(f"{wing.name}: natural modes of the undeformed wing (in vacuo)")
     print("  mode             rad/s        Hz")
     for name, w in zip(modes.names, modes.frequencies):
         print(f"  {name:<14s} {w:9.4f} {w / (2 * np.pi):9.4f}")
     V, angle, g = wing.parameter_values[0], wing.parameter_values[2], wing.parameter_values[3]
-    eq = static_aeroelastic(wing, speed=V, root_angle=angle, gravity=g)
+    try:
+        eq = static_aeroelastic(wing, speed=V, root_angle=angle, gravity=g)
+    except SolveError as exc:
+        raise name_equations(exc, wing, V) from None
     print(eq)
-    shape = plot_deformed(eq, out / f"{wing.name}_deformed.png")
+    shape = out / files[0]
+    with atomic_path(shape) as tmp:
+        plot_deformed(eq, tmp)
     print(f"deformed shape written to {shape}")
     res = nonlinear_flutter(wing, root_angle=angle, gravity=g > 0)
     print(res)
-    path = out / f"{wing.name}_vg.png"
-    res.plot(str(path))
+    path = out / files[1]
+    with atomic_path(path) as tmp:
+        res.plot(tmp)
     print(f"V-g / V-f plot written to {path}")
     return 0

@@ -20,7 +20,7 @@ import time as _time
 import casadi as ca
 import numpy as np
 
-from ..errors import SolveError
+from ..errors import SolveError, interrupt_guard
 from .derivatives import interval_derivatives
 from .guess import initial_guess
 from .stage import Stage
@@ -279,7 +279,11 @@ class Transcription:
         if lam_x is not None:
             args.update({"lam_x0": lam_x, "lam_g0": lam_g})
         t1 = _time.perf_counter()
-        r = solver(**args)
+        # CasADi's Ipopt interface swallows Ctrl-C (status NonIpopt_Exception_Thrown): the guard
+        # remembers it and raises KeyboardInterrupt, so the fallback below never restarts an
+        # interrupted solve
+        with interrupt_guard():
+            r = solver(**args)
         wall = _time.perf_counter() - t1
         stats = dict(solver.stats())
         iterations = int(stats.get("iter_count", -1))
@@ -290,7 +294,8 @@ class Transcription:
             solver = self.solver(options)
             setup += _time.perf_counter() - t0
             t1 = _time.perf_counter()
-            r = solver(**args)
+            with interrupt_guard():
+                r = solver(**args)
             wall += _time.perf_counter() - t1
             stats = dict(solver.stats())
             iterations += int(stats.get("iter_count", -1))
