@@ -63,8 +63,7 @@ def __getattr__(name):
         return importlib.import_module(f"aerotrim.{name}")
     if name in _LAZY:
         mod = importlib.import_module(_LAZY[name])
-        return getattr(mod, name) if hasattr(mod, name) and name != mod.__name__.rsplit(".", 1)[-1] \
-            else mod
+        return getattr(mod, name) if hasattr(mod, name) else mod
     raise AttributeError(f"module 'aerotrim' has no attribute {name!r}")
 
 
