@@ -1,12 +1,15 @@
-"""Benchmark: Roger vs minimum-state rational fits of the Goland wing's GAFs (issue 4).
+"""Benchmark: Roger vs minimum-state rational fits of the Goland wing's GAFs (issues 4 and 9).
 
-Prints, in one run, against the p-k flutter analysis of the same tabulated strip-theory GAFs
-(the baseline): the flutter-speed and frequency errors of state-space sweeps built from Roger and
-minimum-state fits with increasing numbers of lags, the states each needs to reach a given accuracy
-(ratio Roger / MS), the fit times (ratio to the Roger fit), and the weighted error before and after
-lag-root optimisation. Optional: the doublet-lattice Goland case (``--dlm``).
+First (issue 9), the time of the minimum-state fit with optimised lag roots, 4 lags, on the Goland
+strip-theory GAFs: median of repeats of the variable-projection optimiser (default) against Roger's
+fit and against the earlier joint Levenberg-Marquardt over roots, D and E (``root_optimiser="lm"``),
+with the weighted error each reaches. Then, against the p-k flutter analysis of the same tabulated
+GAFs (the baseline): the flutter-speed and frequency errors of state-space sweeps built from Roger
+and minimum-state fits with increasing numbers of lags, the states each needs to reach a given
+accuracy (ratio Roger / MS), the fit times (ratio to the Roger fit), and the weighted error before
+and after lag-root optimisation. Optional: the doublet-lattice Goland case (``--dlm``).
 
-    python benchmarks/rfa.py [--dlm]
+    python benchmarks/rfa.py [--fit-time-only] [--repeats N] [--dlm]
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import argparse
 import time
 
 import numpy as np
+from _common import header, median_time
 
 import aerotrim as at
 from aerotrim.aero.strip import gaf as strip_gaf
@@ -33,12 +37,44 @@ def _row(label, n_states, res, pk, fit_time):
     return abs(dv), abs(dw)
 
 
+def fit_times(wing, gaf, repeats):
+    """Optimised-roots minimum-state fit, 4 lags: VP vs Roger vs the old joint LM (medians)."""
+    print(f"minimum-state fit with optimised roots, 4 lags, Goland strip GAFs ({gaf.k.size} k up to "
+          f"{gaf.k.max():.2f}, {gaf.Q.shape[1]} x {gaf.Q.shape[2]} terms); median of {repeats} "
+          "repeats (Roger: 4 lags at the same weights)")
+    phys = dict(weighting="physical", structure=wing.modal, speed=SPEEDS[0], density=wing.density)
+    head = (f"  {'weights':<10s} {'Roger s':>8s} {'VP s':>7s} {'VP 1st s':>8s} {'old LM s':>8s} "
+            f"{'VP/Roger':>8s} {'LM/VP':>6s}  weighted error: start -> VP | old LM")
+    print(head)
+    for label, kw in (("physical", phys), ("none", {})):
+        t_rog, _ = median_time(lambda: roger(gaf, lags=4, **kw), repeats=max(repeats, 5))
+        t0 = time.perf_counter()
+        minimum_state(gaf, lags=4, optimise_roots=True, **kw)       # first call: CasADi build (cached)
+        t_first = time.perf_counter() - t0
+        t_vp, vp = median_time(lambda: minimum_state(gaf, lags=4, optimise_roots=True, **kw), repeats)
+        t_lm, lm = median_time(lambda: minimum_state(gaf, lags=4, optimise_roots=True,
+                                                     root_optimiser="lm", **kw), repeats)
+        hv, hl = vp.history, lm.history
+        print(f"  {label:<10s} {t_rog:>8.4f} {t_vp:>7.3f} {t_first:>8.3f} {t_lm:>8.3f} "
+              f"{t_vp / t_rog:>7.0f}x {t_lm / t_vp:>5.1f}x  {hv['weighted_error_start']:.6e} -> "
+              f"{hv['weighted_error_optimised']:.10e} | {hl['weighted_error_optimised']:.10e} "
+              f"({hv['optimise_iterations']} VP iterations; rel. error {vp.relative_error:.4e} | "
+              f"{lm.relative_error:.4e})")
+    print()
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--dlm", action="store_true", help="also the doublet-lattice Goland case")
+    ap.add_argument("--fit-time-only", action="store_true", help="only the issue-9 fit-time table")
+    ap.add_argument("--repeats", type=int, default=3, help="repeats per timing (median, >= 3)")
     args = ap.parse_args()
+    header("benchmarks/rfa.py: rational function approximation of the Goland wing's GAFs")
     wing = at.load("goland_wing")
     gaf = strip_gaf(wing, default_k(wing.modal, wing.semichord, SPEEDS[0]))
+    fit_times(wing, gaf, max(args.repeats, 3))
+    if args.fit_time_only:
+        return
     pk = pk_flutter(wing.modal, gaf, wing.density, SPEEDS)
     print(f"Goland wing, strip theory, {gaf.k.size} k values up to {gaf.k.max():.2f}, "
           f"{wing.modal.n_modes} modes")

@@ -191,3 +191,47 @@ def test_control_and_gust_physical_weights_follow_eqs_35_and_37():
         x = k[l] * V / b * L / V
         psd = L / (np.pi * V) * (1 + 3 * x ** 2) / (1 + x ** 2) ** 2
         assert np.allclose(W[l, :, 3], k[l] ** 2 * qd * V / b ** 2 * np.abs(phi @ Ci) * np.sqrt(psd))
+
+
+def test_variable_projection_derivatives_match_finite_differences():
+    """Golub & Pereyra (1973): the projected error ||(I - X X^+) Y||^2 of the minimum-state fit with
+    E (and A0..A2) eliminated. Its CasADi gradient 2 J'r and Gram-form Hessian agree with central
+    differences; the error equals the weighted error of the E least-squares step (Eq. 31)."""
+    from aerotrim.rfa import varpro
+    from aerotrim.rfa.lsq import Problem, solve_right
+    rng = np.random.default_rng(11)
+    k = np.linspace(0.0, 1.5, 12)
+    Q = theodorsen(k)[:, None, None] * rng.normal(size=(1, 3, 2)) + 0.2j * k[:, None, None] ** 2
+    prob = Problem(k, Q, rng.uniform(0.5, 2.0, Q.shape), constraints=2)
+    n_a, n_r, n_c = 2, 3, 2
+    f, fj, fh = varpro._mapped(k.size, n_r, n_a, n_c)
+    T, Y = varpro.projected_data(prob)
+    U, v = varpro._gram_data(T, Y, n_r, n_c, 2 * k.size)
+    th, D = np.log([0.15, 0.8]), rng.normal(size=(n_r, n_a))
+
+    def cost(x):
+        return float(f(x[:n_a], x[n_a:].reshape((n_r, n_a), order="F"), T, Y, k).full().sum())
+
+    def grad(x):
+        return fj(x[:n_a], x[n_a:].reshape((n_r, n_a), order="F"), T, Y, k)[1].full().sum(axis=1)
+
+    x = np.concatenate([th, D.ravel(order="F")])
+    assert cost(x) == pytest.approx(solve_right(prob, D, -np.exp(th))[1], rel=1e-10)
+    h = 1e-6
+    fd = np.array([(cost(x + h * e) - cost(x - h * e)) / (2 * h) for e in np.eye(x.size)])
+    assert np.allclose(2 * grad(x), fd, rtol=1e-6, atol=1e-9 * np.abs(fd).max())
+    H = fh(th, D, U, v, k).full().reshape(x.size, n_c, x.size).sum(axis=1)
+    fdH = np.array([(grad(x + h * e) - grad(x - h * e)) / (2 * h) for e in np.eye(x.size)]) * 2
+    assert np.allclose(H, fdH, rtol=1e-5, atol=1e-6 * np.abs(fdH).max())
+
+
+def test_variable_projection_reaches_at_least_the_joint_levenberg_marquardt_error():
+    """The VP optimiser (default) against the earlier joint LM over roots, D and E: the same or a
+    lower weighted error on a constrained 2-lag Theodorsen fit and a 3-lag synthetic Eq. 18 fit."""
+    true, g2 = _synthetic(n_r=3, n_c=3, roots=(-0.1, -0.5, -1.4), seed=5)
+    for gaf, kw in ((_theodorsen_gaf(), dict(lags=2, constraints=1)), (g2, dict(lags=3))):
+        vp = rfa.minimum_state(gaf, optimise_roots=True, **kw).history
+        lm = rfa.minimum_state(gaf, optimise_roots=True, root_optimiser="lm", **kw).history
+        assert vp["weighted_error_optimised"] <= lm["weighted_error_optimised"] * (1 + 1e-9) + 1e-12
+    with pytest.raises(InputError):
+        rfa.minimum_state(g2, lags=2, optimise_roots=True, root_optimiser="bogus")

@@ -4,7 +4,9 @@
 terms, ``D`` and ``E`` are both free, so the least-squares problem is bilinear. It is solved by
 alternating linear least squares ``D -> E -> D`` (each exploiting the structure of Eq. 32, see
 :mod:`aerotrim.rfa.lsq`), which lowers the total error of Eq. 31 monotonically, and optionally by
-a lag-root optimisation (:mod:`aerotrim.rfa.optimise`) started from the alternating solution.
+a lag-root optimisation started from the alternating solution: variable projection over the roots
+and ``D`` with ``E`` eliminated (:mod:`aerotrim.rfa.varpro`, default) or the earlier joint
+Levenberg-Marquardt over roots, ``D`` and ``E`` (:mod:`aerotrim.rfa.optimise`).
 """
 
 from __future__ import annotations
@@ -98,7 +100,8 @@ def alternate(prob, roots, D, max_iter=200, tol=1e-10):
 
 
 def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, weighting="none",
-                  optimise_roots=False, max_iter=200, tol=1e-10, gust_a2=False, **weight_kw):
+                  optimise_roots=False, max_iter=200, tol=1e-10, gust_a2=False, root_optimiser="vp",
+                  **weight_kw):
     """Minimum-state fit of a tabulated GAF.
 
     Parameters
@@ -119,8 +122,12 @@ def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, wei
         Data weights ``W_ijl`` of Eq. 31. ``"physical"`` needs ``structure=``, ``speed=`` (m/s)
         and ``density=`` (kg/m^3); see :func:`aerotrim.rfa.weighting.physical`.
     optimise_roots : bool
-        Then minimise the weighted error over the roots, ``D`` and ``E`` (exact CasADi Jacobian,
-        Levenberg-Marquardt); it never raises the error.
+        Then minimise the weighted error over the roots, ``D`` and ``E``; it never raises the error.
+    root_optimiser : {"vp", "lm"}
+        ``"vp"`` (default): variable projection, ``E`` and ``A`` eliminated, Levenberg-Marquardt
+        then damped Newton over roots and ``D`` with exact CasADi derivatives
+        (:mod:`aerotrim.rfa.varpro`); ``"lm"``: the earlier Levenberg-Marquardt over roots, ``D`` and
+        ``E`` jointly (:mod:`aerotrim.rfa.optimise`), slower, kept for comparison.
     max_iter, tol : int, float
         Alternating iterations and relative error-decrease tolerance.
     gust_a2 : bool
@@ -135,6 +142,8 @@ def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, wei
     """
     t0 = time.perf_counter()
     gaf = _data(gaf)
+    if root_optimiser not in ("vp", "lm"):
+        raise InputError("root_optimiser", root_optimiser, "'vp' or 'lm'")
     r = _check_roots(roots, lags)
     starts = [r] if r is not None else [default_roots(gaf.k, lags)]
     if r is None and optimise_roots:
@@ -155,9 +164,16 @@ def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, wei
     history = {"iterations": it, "weighted_error_start": float(np.sqrt(err2)),
                "roots_start": r.tolist()}
     if optimise_roots:
-        from .optimise import optimise_roots as _opt
         t1 = time.perf_counter()
-        r2, D2, E2, c0, c1 = _opt(prob, r, D, E)
+        if root_optimiser == "vp":
+            from .varpro import optimise_roots_vp
+            r2, D2, c0, c1, n_it = optimise_roots_vp(prob, r, D)
+            E2, c1 = solve_right(prob, D2, r2)
+        else:
+            from .optimise import optimise_roots as _opt
+            r2, D2, E2, c0, c1 = _opt(prob, r, D, E)
+            n_it = None
+        history["optimise_iterations"] = n_it
         if c1 < err2:
             # polish the linear part with the new roots (alternation cannot raise the error)
             D3, E3, err3, _ = alternate(prob, r2, D2, max_iter=20, tol=tol)

@@ -6,6 +6,10 @@ exactly (variable projection with the constant projectors of :mod:`aerotrim.rfa.
 constraints stay satisfied). The solver is Levenberg-Marquardt (damped Gauss-Newton) on the CasADi
 residual and its exact Jacobian, started from the alternating solution; a step is accepted only if
 it lowers the error, so the result is never worse than the start.
+
+This is ``root_optimiser="lm"`` of :func:`aerotrim.rfa.minimum_state`, kept for comparison; the
+default is the variable projection of :mod:`aerotrim.rfa.varpro` (``E`` eliminated, several times
+faster, the same or a lower error).
 """
 
 from __future__ import annotations
