@@ -34,7 +34,6 @@ from ..errors import InputError
 from ..model import Model
 from ..problems import number, section
 from .members import Aerofoil, LumpedMass, Member, Section
-from .jacobian import jacobian_function
 from .statics import continuation
 from .strip import strip_function
 from .structure import BeamStructure, moment_hforce
@@ -118,6 +117,25 @@ class Equilibrium:
         return (f"Equilibrium at V = {self.speed:.3f} m/s, root angle {self.p[2]:.4f} rad: tip "
                 f"displacement ({d[0]:.4f}, {d[1]:.4f}, {d[2]:.4f}) m, tip twist "
                 f"{self.tip_twist:.5f} rad")
+
+
+def _single_thread():
+    """BLAS limited to one thread: the dense algebra of a Newton step is small (n <= ~512), where
+    thread start-up and oversubscription on a shared machine cost more than they gain."""
+    from threadpoolctl import threadpool_limits
+    return threadpool_limits(1)
+
+
+class _Lazy(dict):
+    """A dict whose entries are built by a builder on first access (and then kept)."""
+
+    def __init__(self, builders):
+        super().__init__()
+        self._builders = builders
+
+    def __missing__(self, key):
+        value = self[key] = self._builders[key]()
+        return value
 
 
 class FlexibleWing(Model):
@@ -284,7 +302,7 @@ class FlexibleWing(Model):
 
     def undeformed_tip(self, root_angle=0.0):
         """Tip position of the undeformed wing at a root angle (m, body frame)."""
-        h = np.asarray(self._static()["h"](self.structure.initial_strain, root_angle)).ravel()
+        h = self._static()["tangent"].chain.h(self.structure.initial_strain, root_angle)
         return self.structure.node_frame(h, self.tip_member, -1)[0]
 
     # ------------------------------------------------------------------ indices
@@ -312,25 +330,56 @@ class FlexibleWing(Model):
 
     # ------------------------------------------------------------------ static aeroelasticity
     def _static(self):
-        """Cached Functions of the static problem (rates and inflow zero)."""
+        """Cached pieces of the static problem (rates and inflow zero), each built on first use.
+
+        ``tangent``: :class:`aerotrim.beam.tangent.StaticTangent` (residual and exact tangent
+        stiffness by recursion along the chain, what Newton uses); ``J(eps, u, p)``: the tangent
+        stiffness (ndarray); ``r``, ``F``, ``h``: CasADi Functions of the residual (the SX graph of
+        ``J^T (-F_h) + K (eps - eps0)``), of the external generalised forces and of the kinematics
+        ``h(eps, root_angle)``.
+        """
         if self._cache_static is None:
-            st, n = self.structure, self.structure.n_strains
-            eps = ca.SX.sym("eps", n)
-            u, p = ca.SX.sym("u", self.nu), ca.SX.sym("p", self.npar)
-            H = st.kinematics(eps, p[2])
-            z = ca.SX.zeros(H.numel())
-            F, _ = self._external(H, z, z, ca.SX.zeros(max(self.n_inflow, 0)),
-                                  ca.SX.zeros(max(self.n_inflow, 0)), p[0], p[1], p[3], u=u,
-                                  tip_force=p[4], tip_follower=p[5], tip_moment=p[6])
-            r = st.generalised_force(H, eps, -F) + st.elastic_force(eps, ca.SX.zeros(n))
-            self._cache_static = {
-                "r": ca.Function("static_r", [eps, u, p], [r]),
-                "J": jacobian_function("static_J", [eps, u, p], r, 0),
-                "F": ca.Function("static_F", [eps, u, p], [F]),
-            }
-            a = ca.SX.sym("a")
-            self._cache_static["h"] = ca.Function("h", [eps, a], [st.kinematics(eps, a)])
+            self._cache_static = _Lazy({"tangent": self._build_tangent, "r": self._build_residual,
+                                        "F": self._build_forces, "h": self._build_h,
+                                        "J": lambda: self._static()["tangent"].jacobian})
         return self._cache_static
+
+    def _static_symbols(self):
+        st, n = self.structure, self.structure.n_strains
+        return ca.SX.sym("eps", n), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.npar)
+
+    def _static_forces(self, H, u, p):
+        z = ca.SX.zeros(H.numel())
+        F, _ = self._external(H, z, z, ca.SX.zeros(max(self.n_inflow, 0)),
+                              ca.SX.zeros(max(self.n_inflow, 0)), p[0], p[1], p[3], u=u,
+                              tip_force=p[4], tip_follower=p[5], tip_moment=p[6])
+        return F
+
+    def _build_tangent(self):
+        from .tangent import LoadModel, StaticTangent
+        _, u, p = self._static_symbols()
+        H = ca.SX.sym("H", 12 * self.structure.n_points)
+        loads = LoadModel(H, [u, p], self._static_forces(H, u, p))
+        return StaticTangent(self.structure, loads, root_angle=lambda u, p: p[2],
+                             names=self.state_names[:self.n_strains])
+
+    def _build_residual(self):
+        st = self.structure
+        eps, u, p = self._static_symbols()
+        H = st.kinematics(eps, p[2])
+        r = st.generalised_force(H, eps, -self._static_forces(H, u, p)) \
+            + st.elastic_force(eps, ca.SX.zeros(st.n_strains))
+        return ca.Function("static_r", [eps, u, p], [r])
+
+    def _build_forces(self):
+        eps, u, p = self._static_symbols()
+        return ca.Function("static_F", [eps, u, p],
+                           [self._static_forces(self.structure.kinematics(eps, p[2]), u, p)])
+
+    def _build_h(self):
+        eps, _, _ = self._static_symbols()
+        a = ca.SX.sym("a")
+        return ca.Function("h", [eps, a], [self.structure.kinematics(eps, a)])
 
     def equilibrium(self, speed=None, root_angle=None, gravity=None, density=None, controls=None,
                     guess=None, steps=1, tol=1e-10, tip_force=None, method="newton",
@@ -373,33 +422,37 @@ class FlexibleWing(Model):
         x0 = self.structure.initial_strain if guess is None else getattr(guess, "eps", guess)
         if method not in ("newton", "ipopt"):
             raise InputError("method", method, "'newton' or 'ipopt'")
+        T = f["tangent"]
         if method == "ipopt":
             from .statics import _ipopt
             eps, it = _ipopt(lambda x, _: f["r"](x, u, p), None, np.asarray(x0, float), tol)
             ns = 1
-        elif guess is not None:
-            eps, it, ns, _ = continuation(lambda x, q: f["r"](x, u, q), lambda x, q: f["J"](x, u, q),
-                                          x0, lambda t: p, steps=1, tol=tol)
         else:
-            def p_of(t):
-                q = p.copy()
-                q[1] *= t
-                q[3] *= t
-                q[4] *= t
-                q[5] *= t
-                q[6] *= t
-                return q
-            eps, it, ns, _ = continuation(lambda x, q: f["r"](x, u, q), lambda x, q: f["J"](x, u, q),
-                                          x0, p_of, steps=steps, tol=tol)
+            fun = lambda x, q: T.residual(x, u, q)
+            jac = lambda x, q: T.jacobian(x, u, q)
+            kw = dict(tol=tol, what=f"static aeroelastic residual of {self.name}", names=T.names)
+            if guess is not None:
+                p_of, steps = (lambda t: p), 1
+            else:
+                def p_of(t):
+                    q = p.copy()
+                    q[1] *= t
+                    q[3] *= t
+                    q[4] *= t
+                    q[5] *= t
+                    q[6] *= t
+                    return q
+            with _single_thread():
+                eps, it, ns, _ = continuation(fun, jac, x0, p_of, steps=steps, **kw)
         x = np.zeros(self.nx)
         x[:self.n_strains] = eps
-        h = np.asarray(f["h"](eps, p[2])).ravel()
+        h = T.chain.h(eps, p[2])
         return Equilibrium(self, x, u, p, eps, h, it, ns)
 
     def root_loads(self, eq):
         """Root loads of an equilibrium (see :attr:`Equilibrium.root_loads`)."""
         st = self.structure
-        F = np.asarray(self._static()["F"](eq.eps, eq.u, eq.p)).ravel()
+        F = self._static()["tangent"].forces(eq.eps, eq.u, eq.p)[0].ravel()
         force, moment = np.zeros(3), np.zeros(3)
         for k in range(st.n_points):
             h, f = eq.h[12 * k:12 * k + 12], F[12 * k:12 * k + 12]
@@ -414,7 +467,6 @@ class FlexibleWing(Model):
     # ------------------------------------------------------------------ linearisation
     def _lin_functions(self):
         if self._cache_lin is None:
-            st = self.structure
             funs = {}
             for mname, sf in self._strip_funs.items():
                 ins = [sf.mx_in(i) for i in range(sf.n_in())]
@@ -422,10 +474,7 @@ class FlexibleWing(Model):
                 wrt = ca.vertcat(*ins[0:5])
                 funs[mname] = ca.Function(f"strip_jac_{mname}", ins,
                                           [ca.jacobian(Fh, wrt), ca.jacobian(res, wrt)])
-            eps, a = ca.SX.sym("eps", st.n_strains), ca.SX.sym("a")
-            H = st.kinematics(eps, a)
-            self._cache_lin = {"strip": funs,
-                               "J_he": jacobian_function("J_he", [eps, a], H, 0)}
+            self._cache_lin = {"strip": funs}
         return self._cache_lin
 
     def linearize_equilibrium(self, eq):
@@ -443,10 +492,14 @@ class FlexibleWing(Model):
         from .linear import mass_matrix
         st, n, nl = self.structure, self.structure.n_strains, self.n_inflow
         lf = self._lin_functions()
-        J = np.asarray(lf["J_he"](eq.eps, eq.p[2]), float)
-        K = np.asarray(self._static()["J"](eq.eps, eq.u, eq.p), float)
-        # J^T Q J is invariant under the rigid root rotation, so J at zero root angle serves
-        M = mass_matrix(st, eq.eps)
+        T = self._static()["tangent"]
+        strips = [k for k, _, _ in self._strips]
+        with _single_thread():
+            fr = T.chain.frames(eq.eps, eq.p[2], twists=True)
+            J = dict(zip(strips, T.chain.point_jacobian(fr, strips)))     # dh_k/deps at strips
+            K = T.jacobian(eq.eps, eq.u, eq.p)
+            # J^T Q J is invariant under the rigid root rotation, so J at zero root angle serves
+            M = mass_matrix(st, eq.eps)
         nx = 2 * n + nl
         E, A = np.zeros((nx, nx)), np.zeros((nx, nx))
         ie, iv, il = slice(0, n), slice(n, 2 * n), slice(2 * n, nx)
@@ -460,7 +513,7 @@ class FlexibleWing(Model):
         for k, mname, sl in self._strips:
             pt = st.points[k]
             m = st.members[pt.member]
-            Jk = J[12 * k:12 * k + 12]
+            Jk = J[k]
             ni = sl.stop - sl.start
             h = eq.h[12 * k:12 * k + 12]
             z12, zn = np.zeros(12), np.zeros(ni)

@@ -83,16 +83,12 @@ def modes_from_matrices(M, K, n=None):
 def mass_matrix(structure, eps):
     """Generalised mass ``M(eps) = sum_k J_k^T Q_k J_k`` (n_strains square, numeric).
 
-    ``J_k`` is the Jacobian of point k's ``h`` (rows p, w_x, w_y, w_z), ``Q_k`` its 4x4 inertia.
+    ``J_k`` is the Jacobian of point k's ``h`` (rows p, w_x, w_y, w_z), ``Q_k`` its 4x4 inertia;
+    assembled by recursion along the chain (:meth:`aerotrim.beam.tangent.BeamChain.mass_matrix`,
+    ``O(n^2)``, exact).
     """
-    cache = structure.__dict__.setdefault("_mass_points", None)
-    if cache is None:
-        cache = np.flatnonzero(np.abs(structure.point_inertia).sum(axis=(1, 2)) > 0)
-        structure._mass_points = cache
-    J = np.asarray(structure.functions()["J_he"](eps), float)
-    J = J.reshape(structure.n_points, 4, 3, -1)[cache]            # (P', 4, 3, n)
-    QJ = np.einsum("kab,kbcn->kacn", structure.point_inertia[cache], J)
-    return np.einsum("kacn,kacm->nm", J, QJ, optimize=True)
+    from .tangent import chain_of
+    return chain_of(structure).mass_matrix(np.asarray(eps, float))
 
 
 def tangent_matrices(structure, eps, loads=(), gravity=None):
@@ -102,13 +98,10 @@ def tangent_matrices(structure, eps, loads=(), gravity=None):
     stiffness ``K_T`` through their geometric stiffness. At rest the gyroscopic terms vanish, so
     ``C`` is the strain-rate damping.
     """
-    from .statics import static_residual_function
-    key = (tuple(id(ld) for ld in loads), None if gravity is None else tuple(gravity))
-    cache = structure.__dict__.setdefault("_tangent_cache", {})
-    if key not in cache:
-        cache[key] = static_residual_function(structure, loads, gravity)[1]
+    from .statics import static_tangent
     eps = np.asarray(eps, float)
-    return mass_matrix(structure, eps), structure.damping.copy(), np.asarray(cache[key](eps, 1.0), float)
+    K = static_tangent(structure, loads, gravity).jacobian(eps, 1.0)
+    return mass_matrix(structure, eps), structure.damping.copy(), K
 
 
 def structural_modes(structure, eps=None, loads=(), gravity=None, n=None):

@@ -14,7 +14,8 @@ import numpy as np
 
 from ..errors import InputError, SolveError
 
-__all__ = ["StaticSolution", "solve_static", "newton", "static_residual_function"]
+__all__ = ["StaticSolution", "solve_static", "newton", "static_residual_function", "static_tangent",
+           "strain_names"]
 
 
 @dataclass
@@ -55,12 +56,14 @@ class StaticSolution:
         return self.structure.node_positions(self.h, member)
 
 
-def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None):
+def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None, what="static equilibrium",
+           names=None):
     """Newton iterations on ``fun(x, p) = 0`` with exact Jacobian ``jac(x, p)``.
 
     A backtracking line search on ``|r|`` keeps the iterates safe. Returns ``(x, iterations,
     |r|_inf)``; raises :class:`SolveError` if the residual does not fall below ``tol`` (scaled by
-    the residual at the start of the step, floor 1).
+    the residual at the start of the step, floor 1), naming the residual ``what`` and its largest
+    equation (``names[k]`` when given; for a beam the strain whose virtual work it is, N or N m).
     """
     x = np.array(x0, float)
     r = np.asarray(fun(x, p), float).ravel()
@@ -87,10 +90,12 @@ def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None):
             break
     if np.all(np.isfinite(r)) and np.abs(r).max() <= tol * r0:
         return x, max_iter, float(np.abs(r).max())
-    k = int(np.nanargmax(np.abs(r))) if np.all(np.isfinite(r)) else -1
-    raise SolveError("static equilibrium (Newton)", "not converged",
-                     [f"largest residual {np.abs(r).max():.3e} at equation {k}",
-                      f"after {max_iter} iterations"])
+    finite = bool(np.all(np.isfinite(r)))
+    k = int(np.nanargmax(np.abs(r))) if finite else int(np.flatnonzero(~np.isfinite(r))[0])
+    label = f"equation {k}" + (f" ({names[k]})" if names is not None and k < len(names) else "")
+    raise SolveError(f"{what} (Newton)", "not converged" if finite else "residual not finite",
+                     [f"largest residual {np.abs(r[k]):.3e} at {label}, tolerance "
+                      f"{tol * r0:.3e}", f"after {it} of {max_iter} iterations"])
 
 
 def continuation(fun, jac, x0, p_of, steps=1, max_steps=64, **kw):
@@ -139,6 +144,34 @@ def static_residual_function(structure, loads=(), gravity=None):
     return fun, jac, ca.Function("h", [eps], [H])
 
 
+def strain_names(structure):
+    """Names ``<member>_e<k>_<ext|twist|flap|chord>`` of the strains (and residual equations)."""
+    return [f"{m.name}_e{e}_{k}" for m in structure.members for e in range(m.elements)
+            for k in ("ext", "twist", "flap", "chord")]
+
+
+def static_tangent(structure, loads=(), gravity=None):
+    """Residual and exact tangent stiffness of the static problem by chain recursion.
+
+    Same equations as :func:`static_residual_function` (load factor ``lambda`` scaling the point
+    loads and the weight), as a :class:`aerotrim.beam.tangent.StaticTangent` with argument
+    ``(lambda,)``: ``residual(eps, lam)`` (N, N m per strain unit) and
+    ``residual_and_jacobian(eps, lam)``; cached on the structure per load set.
+    """
+    from .tangent import LoadModel, StaticTangent
+    key = (tuple(id(ld) for ld in loads), None if gravity is None else tuple(np.ravel(gravity)))
+    cache = structure.__dict__.setdefault("_static_tangents", {})
+    if key not in cache:
+        H = ca.SX.sym("H", 12 * structure.n_points)
+        lam = ca.SX.sym("load_factor")
+        F = structure.point_load_hforce(H, loads, scale=lam)
+        if gravity is not None:
+            F = F + lam * structure.gravity_hforce(ca.DM(np.asarray(gravity, float)))
+        cache[key] = (StaticTangent(structure, LoadModel(H, [lam], F), names=strain_names(structure)),
+                      list(loads))                              # keeps the ids of the key alive
+    return cache[key][0]
+
+
 def _ipopt(fun, jac, x0, tol):
     x = ca.MX.sym("x", x0.size)
     nlp = {"x": x, "f": 0, "g": fun(x, 1.0)}
@@ -179,12 +212,17 @@ def solve_static(structure, loads=(), gravity=None, steps=1, eps_guess=None, met
     """
     if method not in ("newton", "ipopt"):
         raise InputError("method", method, "'newton' or 'ipopt'")
-    fun, jac, hfun = static_residual_function(structure, loads, gravity)
+    T = static_tangent(structure, loads, gravity)
     x0 = structure.initial_strain.copy() if eps_guess is None else np.asarray(eps_guess, float)
     if method == "ipopt":
+        fun, jac, _ = static_residual_function(structure, loads, gravity)
         x, it = _ipopt(fun, jac, x0, tol)
         n = 1
     else:
-        x, it, n, _ = continuation(fun, jac, x0, lambda t: t, steps=steps, tol=tol)
-    r = float(np.abs(np.asarray(fun(x, 1.0))).max())
-    return StaticSolution(structure, x, np.asarray(hfun(x)).ravel(), it, n, r)
+        from threadpoolctl import threadpool_limits
+        with threadpool_limits(1):
+            x, it, n, _ = continuation(lambda x, t: T.residual(x, t), lambda x, t: T.jacobian(x, t),
+                                       x0, lambda t: t, steps=steps, tol=tol,
+                                       what="static residual of the beam", names=T.names)
+    r = float(np.abs(T.residual(x, 1.0)).max())
+    return StaticSolution(structure, x, T.chain.h(x), it, n, r)

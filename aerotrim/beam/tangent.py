@@ -1,0 +1,445 @@
+"""Exact static residual, tangent stiffness and Jacobians of a strain-based beam by recursion along
+its members (issue 9).
+
+The kinematics of :mod:`aerotrim.beam.structure` is a chain: element ``g`` starts at the frame
+``(p0_g, C0_g)`` of its anchor (the end of the previous element, of the parent member's node, or the
+root) and every point ``k`` of it sits at ``h_k = (p0 + C0 d(eps_g, s_k), C0 R(eps_g, s_k))`` with
+the closed-form element maps of :mod:`aerotrim.beam.rotation`. A strain of an element therefore
+moves everything outboard of the element rigidly, with the *twist* ``xi_j = (v0_j, omega_j)``
+(velocity of the body-frame origin and angular velocity, body axes) of the element's end frame, and
+acts locally only on the points inside its element. With the generalised external forces ``F_h`` at
+the points depending on their own ``h_k`` only (strip loads, tip loads, gravity, point loads) this
+gives, exactly,
+
+* the static residual ``r = J^T (-F_h) + K (eps - eps0)`` as a sum of element-local terms
+  ``D_k^T g_k`` (``D_k`` the 12x4 derivative of the local map, ``g_k`` the force rotated into
+  element-start axes) where the outboard loads act through one effective generalised force at the
+  element end (their resultant and first moments), accumulated tip to root;
+* the tangent stiffness ``dr/deps = K + J^T G J + sum_k g_k . d^2 h_k / deps^2`` (``G`` the
+  block-diagonal 12x12 load derivatives ``d(-F_k)/dh_k``) in ``O(n^2)`` operations: the same-element
+  blocks from the local second derivatives, the blocks coupling an element with an inboard one as
+  products of twists with per-element moment derivatives and of the 6x6 rigid-body condensations
+  ``Phi^T G Phi`` summed over the outboard points;
+* the generalised mass ``J^T Q J`` the same way, and any rows of ``J = dh/deps``.
+
+Every derivative of the element maps and of the loads comes from CasADi (SX, exact); what is
+assembled here in numpy is the chain rule along the chain, so the result equals the symbolic
+``casadi.jacobian`` of the assembled residual to round-off (tests/test_beam_tangent.py).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from .rotation import element_maps
+
+__all__ = ["BeamChain", "LoadModel", "StaticTangent", "Buffered", "chain_of"]
+
+_LOCAL = {}
+
+
+def _local_functions():
+    """CasADi Functions of one element map (cached): ``maps(eps (4), s) -> (h_loc (12), D (12x4))``
+    with ``h_loc = (d, R e1, R e2, R e3)`` in element-start axes and ``D = dh_loc/deps``, and
+    ``hess(eps, s, g (12)) -> d^2 (g . h_loc) / deps^2`` (4x4), both dense and exact."""
+    if not _LOCAL:
+        eps, s, g = ca.SX.sym("eps", 4), ca.SX.sym("s"), ca.SX.sym("g", 12)
+        R, d = element_maps(eps, s)
+        h = ca.vertcat(d, ca.vec(R))
+        _LOCAL["maps"] = ca.Function("element_maps", [eps, s], [h, ca.densify(ca.jacobian(h, eps))])
+        _LOCAL["hess"] = ca.Function("element_hessian", [eps, s, g],
+                                     [ca.densify(ca.hessian(ca.dot(g, h), eps)[0])])
+    return _LOCAL
+
+
+class Buffered:
+    """Call a CasADi Function on numpy arrays through its zero-copy buffer (no DM conversions).
+
+    Arguments are passed as arrays holding the dense column-major data of each input (a row-major
+    ``(m, k)`` array is the column-major ``k x m`` matrix); results are returned as flat copies of
+    the dense column-major outputs.
+    """
+
+    def __init__(self, fun):
+        self.function = fun
+        self._buf, self._eval = fun.buffer()
+        self._res = [np.zeros(fun.nnz_out(i)) for i in range(fun.n_out())]
+        for i, r in enumerate(self._res):
+            self._buf.set_res(i, memoryview(r))
+        self._sizes = [fun.nnz_in(i) for i in range(fun.n_in())]
+        self._args = [None] * fun.n_in()
+
+    def __call__(self, *args):
+        for i, a in enumerate(args):
+            a = np.ascontiguousarray(a, dtype=float).ravel()
+            if a.size != self._sizes[i]:
+                raise ValueError(f"{self.function.name()}: input {i} has {a.size} values, "
+                                 f"expected {self._sizes[i]}")
+            self._args[i] = a
+            self._buf.set_arg(i, memoryview(a))
+        self._eval()
+        return [r.copy() for r in self._res]
+
+
+def _skew(v):
+    """Stack of cross-product matrices ``[v]x`` (..., 3, 3) of vectors (..., 3)."""
+    S = np.zeros(v.shape[:-1] + (3, 3))
+    S[..., 0, 1], S[..., 0, 2], S[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    S[..., 1, 0], S[..., 2, 0], S[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
+    return S
+
+
+def _rot_y(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+class _Frames:
+    """Numeric kinematics of one strain vector (internal: what the assembly needs)."""
+    __slots__ = ("E", "D", "C0", "p0", "CE", "pE", "Ck", "pk", "H", "Xi")
+
+
+class BeamChain:
+    """The chain topology of a :class:`BeamStructure` and its numeric kinematics with derivatives.
+
+    Parameters
+    ----------
+    structure : BeamStructure
+
+    Notes
+    -----
+    Elements are numbered globally in member order (``g = strain index // 4``); a point ``k`` of
+    :attr:`BeamStructure.points` belongs to element :attr:`point_element` ``[k]`` at arc
+    :attr:`point_arc` ``[k]`` (m) from the element start. ``ancestors[g, e]`` is True when element
+    ``e`` lies inboard of element ``g`` on its path to the root.
+    """
+
+    def __init__(self, structure):
+        from .structure import _SIDE_FRAMES
+        st = self.structure = structure
+        self.n = st.n_strains
+        N = self.N = self.n // 4
+        first = [int(o) // 4 for o in st._offsets[:-1]]
+        anchor = np.full(N, -1)
+        Q = np.tile(np.eye(3), (N, 1, 1))
+        length = np.zeros(N)
+        for i, m in enumerate(st.members):
+            g0 = first[i]
+            joint = np.array(st._joint(m, st.side_sign[i]), float)
+            if m.parent is None:
+                Q[g0] = _SIDE_FRAMES[m.side] @ joint
+            else:
+                pi = st.member_index(m.parent)
+                node = st.node_index(m.parent, m.parent_node) - st._node_start[pi]
+                if node == 0:
+                    anchor[g0], Q[g0] = anchor[first[pi]], Q[first[pi]] @ joint
+                else:
+                    anchor[g0], Q[g0] = first[pi] + node - 1, joint
+            for e in range(1, m.elements):
+                anchor[g0 + e] = g0 + e - 1
+            length[g0:g0 + m.elements] = m.element_length
+        self.anchor, self._Q, self.length = anchor, Q, length
+        self._Q_identity = np.array([np.array_equal(q, np.eye(3)) for q in Q])
+        A = np.zeros((N, N), bool)
+        for g in range(N):
+            a = anchor[g]
+            while a >= 0:
+                A[g, a] = True
+                a = anchor[a]
+        self.ancestors = A
+        self._desc = A.T.astype(float)                 # desc[i, g]: g is outboard of i
+        self._lower = np.kron(A, np.ones((4, 4))).astype(bool)   # column element inboard of row's
+        P = st.n_points
+        self.point_element = np.array([first[pt.member] + pt.element for pt in st.points], int)
+        self.point_arc = np.array([pt.s for pt in st.points], float)
+        self.slot_element = np.concatenate([self.point_element, np.arange(N)])
+        slot_s = np.concatenate([self.point_arc, length])
+        S = self.n_slots = P + N
+        # slots at s = 0 (element-start nodes) have h_loc = (0, I), D = 0: no CasADi call
+        self._active = np.flatnonzero(slot_s > 0)
+        self._slot_s = slot_s[self._active]
+        self._h_rest = np.zeros((S, 12))
+        self._h_rest[:, [3, 7, 11]] = 1.0
+        self._agg = np.zeros((N, S))
+        self._agg[self.slot_element, np.arange(S)] = 1.0
+        self._agg_points = self._agg[:, :P]
+        self._maps = {}
+        self.n_points = P
+
+    # ------------------------------------------------------------------ kinematics
+    def _mapped(self, name):
+        if name not in self._maps:
+            self._maps[name] = Buffered(_local_functions()[name].map(len(self._active), "serial"))
+        return self._maps[name]
+
+    def slot_hessians(self, fr, gs):
+        """``d^2 (g_s . h_loc_s) / deps^2`` (slots, 4, 4) for slot forces ``gs`` (slots, 12)."""
+        act = self._active
+        out = np.zeros((self.n_slots, 4, 4))
+        Hs, = self._mapped("hess")(fr.E[self.slot_element[act]], self._slot_s, gs[act])
+        out[act] = Hs.reshape(len(act), 4, 4).transpose(0, 2, 1)
+        return out
+
+    def frames(self, eps, root_angle=0.0, twists=False):
+        """Kinematics of the strains ``eps`` (numeric): positions, frames, ``h`` of all points.
+
+        Returns an internal record with ``H`` (P, 12) (the stacked ``h`` of
+        :meth:`BeamStructure.kinematics`, body frame, m), the local map derivatives ``D``
+        (slots, 12, 4) (points, then element ends) and, with ``twists``, ``Xi`` (n, 6): per strain
+        the twist ``(v0, omega)`` (m, rad per unit strain) of the outboard structure.
+        """
+        eps = np.asarray(eps, float).ravel()
+        N, P, S = self.N, self.n_points, self.n_slots
+        E = eps.reshape(N, 4)
+        act = self._active
+        h_a, D_a = self._mapped("maps")(E[self.slot_element[act]], self._slot_s)
+        hl = self._h_rest.copy()
+        hl[act] = h_a.reshape(len(act), 12)                              # (S, 12)
+        fr = _Frames()
+        fr.E = E
+        fr.D = np.zeros((S, 12, 4))
+        fr.D[act] = D_a.reshape(len(act), 4, 12).transpose(0, 2, 1)
+        Rl = hl[:, 3:12].reshape(S, 3, 3).transpose(0, 2, 1)            # columns w_x, w_y, w_z
+        dl = hl[:, 0:3]
+        RE, dE = Rl[P:], dl[P:]
+        C0, p0 = np.empty((N, 3, 3)), np.zeros((N, 3))
+        CE, pE = np.empty((N, 3, 3)), np.empty((N, 3))
+        root = _rot_y(float(root_angle))
+        anchor, Q, ident = self.anchor, self._Q, self._Q_identity
+        for g in range(N):
+            a = anchor[g]
+            if a < 0:
+                C = root @ Q[g]
+            else:
+                C = CE[a] if ident[g] else CE[a] @ Q[g]
+                p0[g] = pE[a]
+            C0[g] = C
+            CE[g] = C @ RE[g]
+            pE[g] = p0[g] + C @ dE[g]
+        pe = self.point_element
+        C0k = C0[pe]
+        fr.Ck = np.matmul(C0k, Rl[:P])
+        fr.pk = p0[pe] + np.einsum("kij,kj->ki", C0k, dl[:P])
+        fr.H = np.concatenate([fr.pk, fr.Ck.transpose(0, 2, 1).reshape(P, 9)], axis=1)
+        fr.C0, fr.p0, fr.CE, fr.pE = C0, p0, CE, pE
+        if twists:
+            DE = fr.D[P:]
+            dR = DE[:, 3:12, :].reshape(N, 3, 3, 4).transpose(0, 3, 2, 1)   # (N, c, 3, 3)
+            W = np.einsum("ncij,nkj->ncik", dR, RE)                        # dR R^T (skew)
+            om = 0.5 * np.stack([W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0],
+                                 W[..., 1, 0] - W[..., 0, 1]], axis=-1)     # (N, c, 3) local
+            om = np.einsum("nij,ncj->nci", C0, om)
+            v = np.einsum("nij,njc->nci", C0, DE[:, 0:3, :])
+            v0 = v - np.cross(om, pE[:, None, :])
+            fr.Xi = np.concatenate([v0, om], axis=2).reshape(self.n, 6)
+        return fr
+
+    def h(self, eps, root_angle=0.0):
+        """Stacked ``h`` (12 P,) of every point (m, body frame), as :meth:`BeamStructure.kinematics`."""
+        return self.frames(eps, root_angle).H.ravel()
+
+    # ------------------------------------------------------------------ Jacobians
+    def _local_jacobians(self, fr, points):
+        """``dh_k/deps_g`` (m, 12, 4) of points ``k`` w.r.t. their own element's strains (body axes)."""
+        C0k = fr.C0[self.point_element[points]]
+        D = fr.D[points].reshape(len(points), 4, 3, 4)
+        return np.einsum("mij,mbjc->mbic", C0k, D).reshape(len(points), 12, 4)
+
+    def _rigid_maps(self, fr, points):
+        """``Phi_k`` (m, 12, 6): ``dh_k = Phi_k xi`` for a rigid twist ``xi = (v0, omega)``."""
+        m = len(points)
+        Phi = np.zeros((m, 12, 6))
+        Phi[:, 0:3, 0:3] = np.eye(3)
+        Phi[:, 0:3, 3:6] = -_skew(fr.pk[points])
+        for a in range(3):
+            Phi[:, 3 + 3 * a:6 + 3 * a, 3:6] = -_skew(fr.Ck[points, :, a])
+        return Phi
+
+    def point_jacobian(self, fr, points):
+        """Rows of ``J = dh/deps`` (len(points), 12, n) of the given points (needs ``twists``)."""
+        points = np.asarray(points, int)
+        m, n = len(points), self.n
+        J = np.einsum("kab,nb->kan", self._rigid_maps(fr, points), fr.Xi)
+        el = self.point_element[points]
+        J *= np.repeat(self.ancestors[el], 4, axis=1)[:, None, :]
+        L = self._local_jacobians(fr, points)
+        for i in range(m):
+            J[i, :, 4 * el[i]:4 * el[i] + 4] = L[i]
+        return J
+
+    def condensed(self, fr, points, G):
+        """``sum_k J_k^T G_k J_k`` (n, n) for 12x12 blocks ``G`` (m, 12, 12) at ``points`` (needs
+        ``twists``), assembled through the 6x6 rigid-body condensations summed outboard."""
+        return self._assemble(fr, *self._condense(fr, np.asarray(points, int), G))
+
+    def _condense(self, fr, points, G):
+        N = self.N
+        Phi = self._rigid_maps(fr, points)
+        L = self._local_jacobians(fr, points)
+        GPhi, GL = np.matmul(G, Phi), np.matmul(G, L)
+        Pt = Phi.transpose(0, 2, 1)
+        Lt = L.transpose(0, 2, 1)
+        agg = np.zeros((N, len(points)))
+        agg[self.point_element[points], np.arange(len(points))] = 1.0
+        Sloc = (agg @ np.matmul(Pt, GPhi).reshape(-1, 36)).reshape(N, 6, 6)
+        Y = (agg @ np.matmul(Pt, GL).reshape(-1, 24)).reshape(N, 6, 4)
+        Yp = (agg @ np.matmul(Lt, GPhi).reshape(-1, 24)).reshape(N, 4, 6)
+        Z = (agg @ np.matmul(Lt, GL).reshape(-1, 16)).reshape(N, 4, 4)
+        Sd = (self._desc @ Sloc.reshape(N, 36)).reshape(N, 6, 6)
+        Xg = fr.Xi.reshape(N, 4, 6)                                      # rows: strains
+        V = Yp + np.matmul(Xg, Sd)                                       # (N, 4, 6)
+        U = Y + np.matmul(Sd, Xg.transpose(0, 2, 1))                     # (N, 6, 4)
+        diag = Z + np.matmul(np.matmul(Xg, Sd), Xg.transpose(0, 2, 1))
+        return V, U, diag
+
+    def _assemble(self, fr, V, U, diag):
+        n, N = self.n, self.N
+        Xi = fr.Xi
+        out = np.where(self._lower, V.reshape(n, 6) @ Xi.T, 0.0)
+        out += np.where(self._lower.T, Xi @ U.transpose(0, 2, 1).reshape(n, 6).T, 0.0)
+        for g in range(N):
+            out[4 * g:4 * g + 4, 4 * g:4 * g + 4] += diag[g]
+        return out
+
+    def mass_matrix(self, eps):
+        """Generalised mass ``M(eps) = J^T Q J`` (n, n; kg, kg m, kg m^2 per strain unit)."""
+        st = self.structure
+        pts = np.flatnonzero(np.abs(st.point_inertia).sum(axis=(1, 2)) > 0)
+        fr = self.frames(eps, 0.0, twists=True)
+        G = np.einsum("kab,ij->kaibj", st.point_inertia[pts], np.eye(3)).reshape(len(pts), 12, 12)
+        return self.condensed(fr, pts, G)
+
+
+def chain_of(structure):
+    """The :class:`BeamChain` of a structure, built once and kept on it."""
+    ch = structure.__dict__.get("_chain")
+    if ch is None:
+        ch = structure._chain = BeamChain(structure)
+    return ch
+
+
+class LoadModel:
+    """Generalised external forces ``F_h(H, *args)`` (12 P,) with block-diagonal derivatives.
+
+    Parameters
+    ----------
+    H : SX (12 P,)
+        Free symbol of the stacked point vectors.
+    args : list of SX
+        Further inputs (parameters, controls, load factor).
+    F : SX (12 P,)
+        The generalised forces as expression of ``H`` and ``args``; ``F_k`` must depend on ``h_k``
+        only (``block_diagonal`` is False otherwise and :class:`StaticTangent` refuses it).
+    """
+
+    def __init__(self, H, args, F):
+        self.args = list(args)
+        JF = ca.jacobian(F, H)
+        rows, cols = JF.sparsity().get_triplet()
+        rows, cols = np.asarray(rows, int), np.asarray(cols, int)
+        self.block_diagonal = bool(np.all(rows // 12 == cols // 12))
+        pts = np.unique(rows // 12)
+        self.points = pts
+        where = np.full(H.numel() // 12, -1)
+        where[pts] = np.arange(len(pts))
+        self._scatter = (where[rows // 12], rows % 12, cols % 12)
+        nz = JF.nz[:] if JF.nnz() else ca.SX(0, 1)
+        self.function = ca.Function("load_hforce", [H] + self.args, [F, nz])
+        self._fast = Buffered(self.function)
+
+    def __call__(self, H, *args):
+        """``(F (P, 4, 3), G (m, 12, 12))``: forces and ``dF_k/dh_k`` at :attr:`points`."""
+        F, nz = self._fast(H, *args)
+        G = np.zeros((len(self.points), 12, 12))
+        G[self._scatter] = nz
+        return F.reshape(-1, 4, 3), G
+
+
+class StaticTangent:
+    """Static residual ``J^T (-F_h) + K (eps - eps0)`` and its exact tangent by chain recursion.
+
+    Parameters
+    ----------
+    structure : BeamStructure
+    loads : LoadModel
+        External generalised forces (N, N m) as functions of the point vectors.
+    root_angle : callable ``args -> float`` or None
+        Root pitch (rad, nose up) from the load arguments (default 0).
+    names : list of str or None
+        Names of the residual equations (the strains), for error messages.
+    """
+
+    def __init__(self, structure, loads, root_angle=None, names=None):
+        if not loads.block_diagonal:
+            raise ValueError("StaticTangent needs loads F_k that depend on h_k only")
+        self.structure = structure
+        self.names = list(names) if names is not None else None
+        self.chain = chain_of(structure)
+        self.loads = loads
+        self._root_angle = root_angle or (lambda *a: 0.0)
+        self._K = structure.stiffness
+        self._eps0 = structure.initial_strain
+
+    def forces(self, eps, *args):
+        """External generalised forces ``F_h`` (P, 12) at the points for strains ``eps``."""
+        fr = self.chain.frames(eps, self._root_angle(*args))
+        return self.loads(fr.H, *args)[0].reshape(-1, 12), fr
+
+    def _forces(self, fr, args):
+        ch = self.chain
+        P, N = ch.n_points, ch.N
+        F, G = self.loads(fr.H, *args)
+        g = -F                                                         # (P, 4, 3) blocks f, m_a
+        Hm = fr.H.reshape(P, 4, 3)
+        Pk = np.einsum("kbi,kbj->kij", g, Hm).reshape(P, 9)            # sum_b g_b h_b^T
+        Floc = ch._agg_points @ g[:, 0, :]
+        Ploc = ch._agg_points @ Pk
+        Fd, Pd = ch._desc @ Floc, (ch._desc @ Ploc).reshape(N, 3, 3)
+        C0 = fr.C0
+        gE = np.empty((N, 4, 3))
+        gE[:, 0] = np.einsum("nji,nj->ni", C0, Fd)
+        Nm = np.matmul(np.matmul(C0.transpose(0, 2, 1), Pd - Fd[:, :, None] * fr.pE[:, None, :]),
+                       fr.CE)
+        gE[:, 1:4] = Nm.transpose(0, 2, 1)
+        gk = np.einsum("kji,kbj->kbi", C0[ch.point_element], g)
+        return np.concatenate([gk, gE]), G
+
+    def residual(self, eps, *args):
+        """Static residual (n,) at strains ``eps`` (N, N m per strain unit)."""
+        fr = self.chain.frames(eps, self._root_angle(*args))
+        gs, _ = self._forces(fr, args)
+        return self._r(eps, fr, gs)
+
+    def _r(self, eps, fr, gs):
+        S = self.chain.n_slots
+        r_slot = np.einsum("sa,sac->sc", gs.reshape(S, 12), fr.D)
+        return (self.chain._agg @ r_slot).ravel() + self._K @ (np.asarray(eps, float).ravel() - self._eps0)
+
+    def residual_and_jacobian(self, eps, *args):
+        """``(r, dr/deps)`` (n,), (n, n) at strains ``eps``: exact (CasADi local derivatives)."""
+        ch = self.chain
+        N, S = ch.N, ch.n_slots
+        fr = ch.frames(eps, self._root_angle(*args), twists=True)
+        gs, G = self._forces(fr, args)
+        r = self._r(eps, fr, gs)
+        gflat = gs.reshape(S, 12)
+        Hs = (ch._agg @ ch.slot_hessians(fr, gflat).reshape(S, 16)).reshape(N, 4, 4)
+        Db = fr.D.reshape(S, 4, 3, 4).transpose(0, 1, 3, 2)              # (S, b, c, 3)
+        qloc = np.cross(Db, gs[:, :, None, :]).sum(axis=1)                # (S, c, 3)
+        qloc = (ch._agg @ qloc.reshape(S, 12)).reshape(N, 4, 3)
+        q = np.einsum("nij,ncj->nci", fr.C0, qloc)                       # d(moment)/d eps_j
+        if len(self.loads.points):
+            V, U, diag = ch._condense(fr, self.loads.points, -G)
+        else:
+            V, U, diag = np.zeros((N, 4, 6)), np.zeros((N, 6, 4)), np.zeros((N, 4, 4))
+        V = V.copy()
+        V[:, :, 3:6] += q
+        U = U.copy()
+        U[:, 3:6, :] += q.transpose(0, 2, 1)
+        Kt = ch._assemble(fr, V, U, diag + Hs)
+        return r, Kt + self._K
+
+    def jacobian(self, eps, *args):
+        """Tangent stiffness ``dr/deps`` (n, n) at strains ``eps``."""
+        return self.residual_and_jacobian(eps, *args)[1]
