@@ -32,6 +32,7 @@ BUILDERS = {
     "clamped_wing": "aerotrim.structures.clamped_wing:from_problem",
     "flexible_wing": "aerotrim.beam.flexible_wing:from_problem",
     "manoeuvre": "aerotrim.ocp.spec:from_problem",
+    "nastran_modal": "aerotrim.structures.nastran_modal:from_problem",
 }
 
 

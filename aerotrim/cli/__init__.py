@@ -36,6 +36,7 @@ ANALYSE = {
     "clamped_wing": "aerotrim.cli.aeroelastic:analyse",
     "flexible_wing": "aerotrim.cli.static:analyse",
     "manoeuvre": "aerotrim.cli.manoeuvre:analyse",
+    "nastran_modal": "aerotrim.structures.nastran_modal:analyse",
 }
 
 

@@ -25,7 +25,7 @@ Flags that do nothing in the chosen mode are refused: --root-angle/--gravity nee
 --inflow needs Peters aerodynamics, --lags needs --rfa, --aero is not used with --rfa."""
 
 #: problem kinds ``aerotrim flutter`` handles (flexible wings with --nonlinear)
-FLUTTER_KINDS = ("typical_section", "clamped_wing", "flexible_wing")
+FLUTTER_KINDS = ("typical_section", "clamped_wing", "flexible_wing", "nastran_modal")
 
 
 def register(subparsers):
@@ -142,6 +142,8 @@ def _run(args):
     system = load(args.problem)
     speeds = _speeds(args, system)
     method = args.method or "pk"
+    if hasattr(system, "run_flutter"):   # nastran_modal: tabulated QHH of its own
+        return system.run_flutter(method, speeds, args.rfa, args.lags, aero=args.aero, inflow=args.inflow)
     if args.rfa is not None:
         mod = _optional("aerotrim.ase.flutter", "--rfa")
         return mod.rfa_flutter(system, rfa=args.rfa, lags=args.lags or 4, speeds=speeds)

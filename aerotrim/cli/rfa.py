@@ -89,6 +89,8 @@ def _source(args):
     from ..aero.strip import gaf as strip_gaf
     from ..ase.flutter import default_k
     wing = load(args.source)
+    if hasattr(wing, "rfa_command"):     # nastran_modal: fits its own tabulated QHH
+        return None, wing
     if not hasattr(wing, "modal"):
         raise InputError("SOURCE", args.source, "a wing or section problem (with modes and strips)")
     vmin = (wing.speeds[0] if getattr(wing, "speeds", None) else 50.0)
@@ -118,6 +120,8 @@ def rfa_command(args):
     if out is not None and plot is not None and out.resolve() == plot.resolve():
         raise InputError("--plot", str(plot), "a file different from --out")
     gaf, wing = _source(args)
+    if gaf is None:
+        return wing.rfa_command(args, roots, out, plot)
     opts = dict(lags=args.lags or 4, roots=roots, constraints=args.constraints,
                 constraint_k=args.constraint_k, weighting=args.weighting)
     if args.weighting == "physical":
