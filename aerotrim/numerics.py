@@ -23,6 +23,7 @@ machine, so the solvers do not limit BLAS threads themselves (measured 2026-12, 
 from __future__ import annotations
 
 import math
+import threading
 import warnings
 from dataclasses import dataclass
 
@@ -50,6 +51,8 @@ class NewtonResult:
         ``max |g| <= tol`` with every entry finite.
     message : str
         Empty when converged, else why not (divergence, singular Jacobian, NaN, iteration limit).
+    extra : list of ndarray
+        The ``extra`` expressions of :class:`SquareNewton` at ``z`` (full Newton only).
     """
 
     z: np.ndarray
@@ -58,6 +61,7 @@ class NewtonResult:
     jacobians: int
     converged: bool
     message: str = ""
+    extra: list = None
 
     @property
     def max_residual(self):
@@ -73,7 +77,8 @@ class Buffered:
     """A CasADi Function called on preallocated numpy buffers (no DM conversion per call).
 
     Converting numpy arrays to CasADi ``DM`` costs ~15 us per argument; evaluating a small compiled
-    Function through its buffer costs ~1-2 us. Not re-entrant: one evaluation at a time.
+    Function through its buffer costs ~1-2 us. Evaluations are serialised by a lock (the buffers are
+    shared), so concurrent threads get correct, if not parallel, results.
     """
 
     def __init__(self, fun):
@@ -85,17 +90,22 @@ class Buffered:
             self._buf.set_arg(i, memoryview(a))
         for i, r in enumerate(self.res):
             self._buf.set_res(i, memoryview(r))
+        self.lock = threading.RLock()
 
     def __call__(self, *args):
         """Evaluate at ``args`` (dense vectors); returns copies of the (dense) outputs."""
-        for a, v in zip(self.args, args):
-            a[:] = v
-        self._trigger()
-        return [r.copy() for r in self.res]
+        with self.lock:
+            for a, v in zip(self.args, args):
+                a[:] = v
+            self._trigger()
+            return [r.copy() for r in self.res]
 
-    def stats(self):
-        """The Function's statistics of the last buffered evaluation."""
-        return self._buf.stats()
+    def call_with_stats(self, *args):
+        """Like calling, and also the Function's statistics of this evaluation (e.g. the iteration
+        count of a rootfinder), read under the same lock."""
+        with self.lock:
+            out = self(*args)
+            return out, self._buf.stats()
 
 
 class SquareNewton:
@@ -111,9 +121,12 @@ class SquareNewton:
         Convergence threshold on ``max |g|`` (and on the largest step) of the compiled iteration.
     max_iter : int
         Iteration limit of the compiled Newton iteration.
+    extra : list of casadi.SX, optional
+        Further expressions of ``(z, theta)`` evaluated with the residual at the root (e.g. bound
+        checks), returned in :attr:`NewtonResult.extra`.
     """
 
-    def __init__(self, z, theta, g, tol=1e-12, max_iter=30):
+    def __init__(self, z, theta, g, tol=1e-12, max_iter=30, extra=()):
         if g.numel() != z.numel():
             raise ValueError(f"not square: {g.numel()} equations for {z.numel()} unknowns")
         self.n = z.numel()
@@ -124,17 +137,17 @@ class SquareNewton:
                                           {"abstol": self.tol, "abstolStep": self.tol,
                                            "max_iter": int(max_iter), "error_on_fail": False}))
         self._g = Buffered(self.g)
+        self._g_extra = Buffered(ca.Function("g_extra", [z, theta], [g, *extra])) if extra else self._g
         self._z, self._theta, self._expr = z, theta, g
         self._gj = None
 
     def solve(self, z0, theta, tol):
         """Full Newton steps (compiled) from ``z0``; returns a :class:`NewtonResult` whose
         ``converged`` means every residual finite and ``max |g| <= tol``."""
-        z, = self._rf(z0, theta)
-        st = self._rf.stats()
-        r, = self._g(z, theta)
+        (z,), st = self._rf.call_with_stats(z0, theta)
+        r, *extra = self._g_extra(z, theta)
         it = int(st.get("iter_count", -1))
-        res = NewtonResult(z, r, it, it, False)
+        res = NewtonResult(z, r, it, it, False, "", extra)
         m = res.max_residual
         res.converged = m <= tol
         if not res.converged:

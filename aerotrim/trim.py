@@ -253,13 +253,17 @@ class TrimProblem:
         return self
 
     # -------------------------------------------------------------- assembly and solve
-    def _structure(self, fixed_mask):
-        """The cached compiled problem of this structure (built on first use)."""
+    def _structure(self):
+        """The cached compiled problem of this structure (built on first use).
+
+        The structure is what the symbolic problem depends on: the equations (names and what they
+        constrain), which states/controls are fixed, which parameters are freed (with their bounds)
+        and the user equations. Every number (parameters, fixed values, targets) is a parameter.
+        """
         m = self.model
-        free = tuple(self._free_params)
+        free = tuple(self._free_params.items())
         eqs = tuple((k, kind, name) for k, (kind, name, _) in self._equations.items())
-        user = tuple(self._user)
-        key = (eqs, fixed_mask.tobytes(), free, user)
+        key = (eqs, tuple(self._fixed), free, tuple(self._user))
         cache = m._cache.get(_CACHE_KEY)
         if cache is None:
             cache = m._cache[_CACHE_KEY] = {}
@@ -267,31 +271,37 @@ class TrimProblem:
         if comp is None:
             if len(cache) >= _MAX_CACHED:
                 del cache[next(iter(cache))]
-            comp = cache[key] = _Compiled(m, eqs, np.flatnonzero(fixed_mask), free, user)
+            comp = cache[key] = _Compiled(m, self._meta, eqs, tuple(self._fixed), free,
+                                          tuple(self._user))
         return comp
 
     def _build(self):
-        """Symbolic problem in the full unknown vector (kept for benchmarks and inspection).
+        """Symbolic problem in the full unknown vector (for benchmarks and inspection).
 
         Returns ``(z, g, f, labels, n_eq, ineq, free)``: the SX unknowns ``(xdot, x, u, p_free)``,
         the constraint vector (``n_eq`` equations, then the limited outputs ``ineq``), the
         objective, the constraint labels and the freed parameter names, with this problem's numbers
-        (parameters, targets) substituted.
+        (parameters, fixed values, targets) substituted; the fixed entries of ``z`` do not appear.
         """
         m = self.model
-        free = list(self._free_params)
-        nz = 2 * m.nx + m.nu + len(free)
-        z = ca.SX.sym("z", nz)
-        comp = self._structure(np.zeros(nz, bool))
-        theta = self._theta(comp, np.zeros(0))
-        g = ca.vertcat(*comp.post.call([z, ca.DM(theta)]))
+        comp = self._structure()
+        z = ca.SX.sym("z", comp.nz)
+        theta = self._theta(comp)
+        g = ca.vertcat(*comp.post.call([z[comp.free_idx.tolist()], ca.DM(theta)]))
         f = comp.objective(z[2 * m.nx:2 * m.nx + m.nu])
-        return z, g, f, list(comp.labels), comp.n_eq, list(comp.ineq), free
+        return z, g, f, list(comp.labels), comp.n_eq, list(comp.ineq), list(self._free_params)
 
-    def _theta(self, comp, fixed_values):
-        """Numeric parameters of the compiled problem: ``(p, fixed values, condition targets)``."""
+    def _theta(self, comp):
+        """Numeric parameters of the compiled problem: ``(p, fixed values, condition targets)``;
+        checks every fixed value against its bounds."""
+        fixed = self._fixed
+        vals = np.array([fixed[n] for n in comp.fixed_names], float)
+        if vals.size and (np.any(vals < comp.fix_lb) or np.any(vals > comp.fix_ub)):
+            for n, v, lo, hi in zip(comp.fixed_names, vals, comp.fix_lb, comp.fix_ub):
+                if not lo <= v <= hi:
+                    raise InputError(n, v, f"a value within its bounds [{lo:g}, {hi:g}]")
         eq = self._equations
-        return np.concatenate([self.p, fixed_values, [eq[k][2] for k, _, _ in comp.eqs]])
+        return np.concatenate([self.p, vals, comp.const_vals, [eq[k][2] for k, _, _ in comp.eqs]])
 
     def _condition_view(self):
         """The condition with the user's dropped/added output equations applied."""
@@ -358,14 +368,10 @@ class TrimProblem:
             raise InputError("method", method, '"auto", "newton" or "ipopt"')
         m = self.model
         free = list(self._free_params)
-        lbx, ubx = self._bounds(free)
-        fixed = lbx == ubx
-        comp = self._structure(fixed)
-        z0 = np.clip(self._initial(free), lbx, ubx)
-        theta = self._theta(comp, lbx[fixed])
-        fi = comp.free_idx
-        zf0, lbf, ubf = z0[fi], lbx[fi], ubx[fi]
-        what = f"trim of '{m.name}' ({self.condition.describe()})"
+        comp = self._structure()
+        theta = self._theta(comp)
+        fi, lbf, ubf = comp.free_idx, comp.lbf, comp.ubf
+        zf0 = np.minimum(np.maximum(self._initial(free)[fi], lbf), ubf)
         note = None
         if method != "ipopt":
             if not comp.square:
@@ -382,16 +388,15 @@ class TrimProblem:
                     if not r.converged:
                         note = f"Newton (exact Jacobian) failed: {first}; {r.message}"
                 if r.converged:
-                    g_eq, g_in = comp.post_fast(r.z, theta)
                     elapsed = time.perf_counter() - t0
-                    viol = comp.violations(r.z, g_in, lbf, ubf)
-                    if not viol and float(np.max(np.abs(g_eq), initial=0.0)) <= tol:
-                        return self._result(comp, r.z, g_eq, lbx, "Solve_Succeeded", r.iterations,
+                    g_eq, (g_in, excess) = r.residual, r.extra
+                    viol = None if excess[0] <= 0.0 else comp.violations(r.z, g_in, lbf, ubf)
+                    if not viol:                    # r.converged: every residual <= tol
+                        return self._result(comp, r.z, g_eq, theta, "Solve_Succeeded", r.iterations,
                                             elapsed, free, solver)
-                    note = ("Newton root (exact Jacobian) outside the bounds: " + ", ".join(viol)
-                            if viol else "Newton root residual above tol")
+                    note = "Newton root (exact Jacobian) outside the bounds: " + ", ".join(viol)
             if method == "newton":
-                raise TrimError(what, "Newton_Failed", [note])
+                raise TrimError(self._what(), "Newton_Failed", [note])
         solver = comp.ipopt(options)           # built on first use, outside the timing
         lbg = np.concatenate([np.zeros(comp.n_eq), comp.ineq_lo])
         ubg = np.concatenate([np.zeros(comp.n_eq), comp.ineq_hi])
@@ -407,21 +412,22 @@ class TrimProblem:
         ineq_viol = [j for j, (_, _, lo, hi) in enumerate(ineq)
                      if gs[n_eq + j] < lo - tol or gs[n_eq + j] > hi + tol]
         if status not in _SUCCESS or max_res > tol or ineq_viol:
-            zfull = lbx.copy()
-            zfull[fi] = zs
+            zfull, lbx, ubx = comp.full(zs, theta)
             diag = self._diagnose(status, zfull, gs, comp.labels, n_eq, ineq, lbx, ubx, free,
                                   n_eq, len(fi), tol)
             if note:
                 diag.append(note)
-            raise TrimError(what, status, diag)
-        return self._result(comp, zs, gs[:n_eq], lbx, status, int(stats.get("iter_count", -1)),
+            raise TrimError(self._what(), status, diag)
+        return self._result(comp, zs, gs[:n_eq], theta, status, int(stats.get("iter_count", -1)),
                             elapsed, free, "ipopt")
 
-    def _result(self, comp, zf, g_eq, lbx, status, iterations, elapsed, free, solver):
+    def _what(self):
+        return f"trim of '{self.model.name}' ({self.condition.describe()})"
+
+    def _result(self, comp, zf, g_eq, theta, status, iterations, elapsed, free, solver):
         m = self.model
         nx, nu = m.nx, m.nu
-        z = lbx.copy()
-        z[comp.free_idx] = zf
+        z = comp.full(zf, theta, bounds=False)
         p = self.p.copy()
         for j, n in enumerate(free):
             p[m.parameter_index(n)] = z[2 * nx + nu + j]
@@ -594,14 +600,31 @@ class _Compiled:
     ``theta = (p, fixed values, condition targets)``, the Newton solver of the square system and
     (on first need) the Ipopt solver of the bounded problem."""
 
-    def __init__(self, model, eqs, fixed_idx, free, user):
+    def __init__(self, model, meta, eqs, fixed_names, free_bounds, user):
         m = model
         nx, nu = m.nx, m.nu
-        nz = 2 * nx + nu + len(free)
+        free = [n for n, _ in free_bounds]
+        nz = self.nz = 2 * nx + nu + len(free)
         self.eqs = eqs
+        lb = np.full(nz, -np.inf)
+        ub = np.full(nz, np.inf)
+        lb[nx:2 * nx + nu], ub[nx:2 * nx + nu] = meta.lb, meta.ub
+        for j, (_, (lo, hi)) in enumerate(free_bounds):
+            lb[2 * nx + nu + j], ub[2 * nx + nu + j] = lo, hi
+        # fixed: by name (values in theta), or by coinciding bounds (constants)
+        self.fixed_names = fixed_names
+        named = [meta.z_index[n] for n in fixed_names]
+        const = [i for i in np.flatnonzero(lb == ub) if i not in set(named)]
+        fixed_idx = np.array(named + const, int)
+        self.fix_lb, self.fix_ub = lb[named], ub[named]
+        self.const_vals = lb[const]
+        self.fixed_idx = fixed_idx
+        self.lb, self.ub = lb, ub
         mask = np.ones(nz, bool)
         mask[fixed_idx] = False
         self.free_idx = np.flatnonzero(mask)
+        self.lbf, self.ubf = lb[self.free_idx], ub[self.free_idx]
+        self._fix_slice = slice(m.npar, m.npar + len(fixed_idx))
         ZF = ca.SX.sym("z", len(self.free_idx))
         P = ca.SX.sym("p", m.npar)
         ZC = ca.SX.sym("z_fixed", len(fixed_idx))
@@ -644,7 +667,7 @@ class _Compiled:
                             else 1.0 for c in m.controls])
         u_nom = ca.DM(m.control_vector())
         self.objective = lambda u: 1e-8 * ca.sumsqr((u - u_nom) / ca.DM(scale_u))
-        self._zf, self._g_eq, self._g = ZF, g_eq, ca.vertcat(g_eq, g_in)
+        self._zf, self._g_eq, self._g_in, self._g = ZF, g_eq, g_in, ca.vertcat(g_eq, g_in)
         self._f = self.objective(U)
         self.square = self.n_eq == len(self.free_idx)
         znames = [f"der_{s}" for s in m.state_names] + m.state_names + m.control_names + list(free)
@@ -657,7 +680,8 @@ class _Compiled:
     def newton(self):
         """The :class:`aerotrim.numerics.SquareNewton` of the square system (built on first use)."""
         if self._newton is None:
-            self._newton = SquareNewton(self._zf, self.theta, self._g_eq, tol=1e-12, max_iter=30)
+            self._newton = SquareNewton(self._zf, self.theta, self._g_eq, tol=1e-12, max_iter=30,
+                                        extra=[self._g_in, self._excess()])
         return self._newton
 
     def ipopt(self, options=None):
@@ -671,8 +695,35 @@ class _Compiled:
                                                                "f": self._f, "g": self._g}, opts)
         return s
 
+    def full(self, zf, theta, bounds=True):
+        """``(z, lbx, ubx)``: the full unknown vector ``(xdot, x, u, p_free)`` from the free unknowns
+        and the fixed values in ``theta``, and its bounds (fixed entries: lower = upper = value);
+        ``z`` alone when not ``bounds``."""
+        z = np.empty(self.nz)
+        z[self.free_idx] = zf
+        vals = theta[self._fix_slice]
+        z[self.fixed_idx] = vals
+        if not bounds:
+            return z
+        lbx, ubx = self.lb.copy(), self.ub.copy()
+        lbx[self.fixed_idx] = vals
+        ubx[self.fixed_idx] = vals
+        return z, lbx, ubx
+
+    def _excess(self):
+        """Largest bound or limit excess at ``z`` (<= 0 when within every bound and output limit),
+        evaluated with the Newton residual so that the usual check costs no Python work."""
+        parts = [ca.DM(self.lbf) - self._zf, self._zf - ca.DM(self.ubf)]
+        if self.ineq:
+            parts += [ca.DM(self.ineq_lo) - self._g_in, self._g_in - ca.DM(self.ineq_hi)]
+        e = ca.vertcat(*parts)
+        return ca.mmax(e) if e.numel() else ca.SX(-1.0)
+
     def violations(self, zf, g_in, lbf, ubf):
         """Bounds and output limits violated at ``zf`` (empty list when within all of them)."""
+        if not (np.any(zf < lbf) or np.any(zf > ubf)
+                or (g_in.size and (np.any(g_in < self.ineq_lo) or np.any(g_in > self.ineq_hi)))):
+            return []
         out = []
         bad = np.flatnonzero((zf < lbf) | (zf > ubf))
         for k in bad:
