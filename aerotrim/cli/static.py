@@ -59,7 +59,8 @@ def name_equations(exc, wing, speed=None):
         k = int(m.group(1))
         return f"the equilibrium of strain {names[k]}" if 0 <= k < len(names) else m.group(0)
 
-    lines = [re.sub(r"equation (-?\d+)", label, d) for d in exc.diagnostics]
+    lines = [d if any(n in d for n in names) else re.sub(r"equation (-?\d+)", label, d)
+             for d in exc.diagnostics]
     if speed is not None:
         lines.append(f"speed = {speed:g} m/s: the loads at this speed may have no equilibrium "
                      "(past divergence or beyond the beam's range); try a lower --speed or --root-angle")
