@@ -540,10 +540,26 @@ class FlexibleWing(Model):
         return E, A
 
     def eigenvalues(self, eq):
-        """Eigenvalues (1/s) and right eigenvectors of the aeroelastic system linearised at ``eq``."""
+        """Eigenvalues (1/s) and right eigenvectors (unit 2-norm) of the aeroelastic system
+        linearised at ``eq``.
+
+        ``E`` (identity, generalised plus apparent mass, Peters inflow matrices) is invertible, so
+        the pencil ``A v = s E v`` is solved as the standard problem ``(E^-1 A) v = s v`` (one LU,
+        then Hessenberg QR: about half the cost of the QZ algorithm), single-threaded BLAS. A
+        singular ``E`` falls back to the generalised problem (its infinite eigenvalues dropped).
+        """
         import scipy.linalg as sla
         E, A = self.linearize_equilibrium(eq)
-        w, V = sla.eig(A, E)
+        with _single_thread():
+            try:
+                lu = sla.lu_factor(E, check_finite=False)
+                singular = np.abs(np.diag(lu[0])).min() <= 1e-13 * np.abs(np.diag(lu[0])).max()
+            except (ValueError, sla.LinAlgError):
+                singular = True
+            if not singular:
+                w, V = sla.eig(sla.lu_solve(lu, A, check_finite=False), check_finite=False)
+                return w, V
+            w, V = sla.eig(A, E)
         ok = np.isfinite(w)
         return w[ok], V[:, ok]
 
