@@ -39,7 +39,7 @@ import numpy as np
 
 from .conditions import Condition, Equilibrium
 from .errors import InputError, TrimError
-from .numerics import Buffered, SquareNewton
+from .numerics import SquareNewton
 
 __all__ = ["TrimProblem", "TrimResult", "trim", "trim_sweep"]
 
@@ -303,16 +303,10 @@ class TrimProblem:
         eq = self._equations
         return np.concatenate([self.p, vals, comp.const_vals, [eq[k][2] for k, _, _ in comp.eqs]])
 
-    def _condition_view(self):
-        """The condition with the user's dropped/added output equations applied."""
-        outer = self
-
-        class _View(Condition):
-            def targets(self, model):
-                return outer._equations
-        return _View()
-
     def _bounds(self, free):
+        """Bounds ``(lbx, ubx)`` of the full unknown vector ``(xdot, x, u, p_free)``, fixed entries
+        with lower = upper = value (for inspection and benchmarks; :meth:`solve` uses the cached
+        structure's)."""
         m, meta = self.model, self._meta
         nx, nu = m.nx, m.nu
         lb = np.full(2 * nx + nu + len(free), -np.inf)
@@ -647,12 +641,11 @@ class _Compiled:
             labels.append(key)
             g.append((XD[m.state_index(name)] if kind == "der" else y[m.output_index(name)]) - T[k])
         for name, fn in user:
-            labels.append(name)
-            g.append(ca.vec(fn(XD, X, U, Pe)))
+            e = ca.vec(ca.SX(fn(XD, X, U, Pe)))
+            labels += [name] if e.numel() == 1 else [f"{name}[{i}]" for i in range(e.numel())]
+            g.append(e)
         g_eq = ca.vertcat(*g)
         self.n_eq = g_eq.numel()
-        labels = labels[:len(labels)] if len(labels) == self.n_eq else \
-            labels + [f"user_{i}" for i in range(self.n_eq - len(labels))]
         self.ineq = [(o.name, i, o.lower, o.upper) for i, o in enumerate(m.output_signals)
                      if math.isfinite(o.lower) or math.isfinite(o.upper)]
         g_in = ca.vertcat(*[y[i] for _, i, _, _ in self.ineq]) if self.ineq else ca.SX(0, 1)
@@ -660,7 +653,6 @@ class _Compiled:
         self.ineq_lo = np.array([lo for *_, lo, _ in self.ineq], float)
         self.ineq_hi = np.array([hi for *_, hi in self.ineq], float)
         self.post = ca.Function("trim_residuals", [ZF, self.theta], [g_eq, g_in])
-        self.post_fast = Buffered(self.post)
         # objective: tiny regularisation so an under-determined problem still has a unique answer;
         # a square trim is unaffected (its solution set is isolated)
         scale_u = np.array([max(abs(c.upper - c.lower), 1.0) if math.isfinite(c.upper - c.lower)
@@ -674,7 +666,6 @@ class _Compiled:
         self.free_names = [znames[i] for i in self.free_idx]
         self._newton = None
         self._ipopt = {}
-        self._names = None
 
     @property
     def newton(self):

@@ -155,9 +155,13 @@ def test_bad_start_is_recovered(navion):
     assert np.max(np.abs(_z(op) - _z(ref))) < 1e-10
 
 
-def test_bad_method_is_named(navion):
+def test_bad_method_and_fixed_values_out_of_bounds_are_named(navion):
     with pytest.raises(at.InputError, match="method"):
         at.trim(navion, at.LevelFlight(speed=50.0), method="broyden")
+    with pytest.raises(at.InputError, match="elevator"):
+        at.trim(navion, at.LevelFlight(speed=50.0), fix={"elevator": 1.0})
+    with pytest.raises(at.InputError, match="nope"):
+        at.trim(navion, at.LevelFlight(speed=50.0), guess={"nope": 1.0})
 
 
 # ------------------------------------------------------------------ aerotrim.numerics
