@@ -56,3 +56,66 @@ def test_dlm_rejects_a_wing_without_mode_shapes():
     wing.modal = ModalModel(np.eye(2), None, np.eye(2))
     with pytest.raises(InputError):
         dlm.gaf(wing, [0.0, 0.1])
+
+
+def _panelaero_qjj(grid, k_red, b, mach, symmetric):
+    import copy
+    import logging
+    from panelaero import DLM
+    ag = {key: copy.deepcopy(grid[key]) for key in dlm._GRID_KEYS}
+    level = logging.getLogger().level
+    logging.getLogger().setLevel(logging.ERROR)
+    try:
+        with np.errstate(all="ignore"):
+            return DLM.calc_Qjjs(ag, [mach], list(np.asarray(k_red) / b), xz_symmetry=symmetric)[0]
+    finally:
+        logging.getLogger().setLevel(level)
+
+
+@pytest.mark.parametrize("mach,symmetric", [(0.0, True), (0.0, False), (0.5, True)])
+def test_lattice_reproduces_panelaero_calc_qjjs_to_round_off(mach, symmetric):
+    # geometry once, kernel on the distinct receiver-sender pairs, (P - R)^-1 for the mirror image:
+    # the same Q_jj as panelaero's own per-k route
+    b, k = 0.5, [0.0, 0.3, 1.2]
+    grid = dlm.rectangular_grid(3.0, 1.0, 4, 6)
+    ours = dlm.panel_aic(grid, k, b, mach, symmetric, progress=False)
+    ref = _panelaero_qjj(grid, k, b, mach, symmetric)
+    for q, r in zip(ours, ref):
+        assert np.abs(q - r).max() <= 1e-12 * np.abs(r).max()
+    lat = dlm.Lattice(grid, mach, symmetric)
+    assert lat.planar and lat.n_distinct < lat.n_pairs / 5
+
+
+def test_non_planar_grid_uses_panelaero_calc_ajj_and_agrees():
+    b, k = 0.5, [0.0, 0.4]
+    grid = dlm.rectangular_grid(3.0, 1.0, 3, 4)
+    t = np.tan(np.radians(10.0))                        # 10 deg dihedral
+    for key in ("offset_P1", "offset_P3", "offset_l", "offset_k", "offset_j"):
+        grid[key][:, 2] = t * grid[key][:, 1]
+    grid["N"] = np.tile([0.0, -np.sin(np.radians(10.0)), np.cos(np.radians(10.0))], (grid["n"], 1))
+    lat = dlm.Lattice(grid, 0.0, True)
+    assert not lat.planar
+    ours = dlm.panel_aic(grid, k, b, 0.0, True, progress=False)
+    ref = _panelaero_qjj(grid, k, b, 0.0, True)
+    assert np.abs(ours - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_gaf_shows_one_progress_line_per_reduced_frequency():
+    import io
+    out = io.StringIO()
+    bar = dlm.Progress("doublet lattice, k", 3, True, stream=out)
+    for i in range(3):
+        bar.update(i + 1, f"(k = {0.1 * i:.3g})")
+    bar.close()
+    text = out.getvalue()
+    assert text.count("\r") == 3 and "3/3" in text and text.endswith("\n")
+    assert dlm.Progress("x", 1, None, stream=io.StringIO()).enabled is False   # not a terminal
+
+
+def test_pair_classes_group_equal_rows():
+    rng = np.random.default_rng(1)
+    Q = rng.integers(0, 4, size=(500, 5))
+    Q[:, 2] = 7                                             # a constant column
+    first, inverse = dlm._classes(Q)
+    assert np.array_equal(Q[first][inverse], Q)
+    assert first.size == np.unique(Q, axis=0).shape[0]
