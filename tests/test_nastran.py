@@ -101,11 +101,13 @@ def test_problem_kind_builds_the_run(wing):
 def _every_nastran_onset_matched(res, summary, tol):
     cross = [c for c in summary.crossings() if c["speed"] is not None]
     assert cross, "the run has a flutter onset in range"
-    ours = {c["mode"]: c for c in res.comparison["aerotrim_crossings"]}
+    ours = {m["mode"]: m for m in res.comparison["modes"]}
     for c in cross:
-        assert ours[c["mode"]]["speed"] is not None, f"mode {c['mode']} must go unstable"
-        assert abs(ours[c["mode"]]["speed"] / c["speed"] - 1) < tol
-        assert abs(ours[c["mode"]]["frequency"] / c["frequency"] - 1) < tol
+        o = ours[c["mode"]]
+        assert o["nastran_speed"] == c["speed"]
+        assert o["aerotrim_speed"] is not None, f"mode {c['mode']} must go unstable"
+        assert abs(o["aerotrim_speed"] / c["speed"] - 1) < tol
+        assert abs(o["aerotrim_frequency_hz"] / c["frequency"] - 1) < tol
     fl = res.comparison["flutter"]
     assert abs(fl["speed_difference"]) < tol and abs(fl["frequency_difference"]) < tol
     return fl
@@ -124,6 +126,26 @@ def test_pk_reproduces_sol145_within_half_a_percent(wing, pk):
         assert per[mode]["max_abs_frequency_difference_hz"] < 5e-3
     assert np.allclose(np.asarray(d["damping_2zeta"])[:, 3], -np.asarray(d["damping"])[:, 3]
                        / np.sqrt(1 + np.asarray(d["damping"])[:, 3] ** 2 / 4), atol=1e-12)
+
+
+def test_pk_reproduces_every_root_of_the_mach0_subcase():
+    # subcase 1 sits above flutter and divergence (4774-5542 m/s): every Nastran root, oscillatory or
+    # real, is reached by aerotrim's p-k from it and has Nastran's damping and frequency
+    import aerotrim as at
+    w = at.load(str(PROBLEM), mach=0.0)
+    assert w.summary.subcase == 1 and w.speeds[0] == 4774.3
+    res = w.run_flutter("pk")
+    for m in res.comparison["modes"]:
+        assert m["max_abs_g_difference"] < 2e-3, m
+        assert m["max_abs_frequency_difference_hz"] < 1e-2, m
+        assert m["aerotrim_unstable_from_start"] == m["nastran_unstable_from_start"]
+    assert [m["mode"] for m in res.comparison["modes"] if m["nastran_unstable_from_start"]] == [1, 2, 3, 4]
+
+
+def test_k_method_names_its_damping(wing):
+    res = wing.run_flutter("k")
+    assert res.to_dict()["damping_measure"].startswith("g = structural damping")
+    assert abs(res.flutter_speed / 394.03 - 1) < 0.01
 
 
 def test_default_minimum_state_state_space_within_1p5_percent(wing, statespace):

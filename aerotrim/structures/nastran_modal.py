@@ -66,10 +66,11 @@ class NastranFlutterResult(FlutterResult):
     damping_2zeta: np.ndarray | None = None
     notes: dict = field(default_factory=dict)
     comparison: dict | None = None
+    damping_measure: str = DAMPING_MEASURE
 
     def to_dict(self):
         d = super().to_dict()
-        d["damping_measure"] = DAMPING_MEASURE
+        d["damping_measure"] = self.damping_measure
         d["flutter_frequency_hz"] = (None if self.flutter_frequency is None
                                      else self.flutter_frequency / (2 * np.pi))
         if self.damping_2zeta is not None:
@@ -83,7 +84,7 @@ class NastranFlutterResult(FlutterResult):
         lines = [super().__str__()]
         if self.flutter_frequency is not None:
             lines.append(f"  flutter frequency  {self.flutter_frequency / (2 * np.pi):.4g} Hz")
-        lines.append(f"  damping measure    {DAMPING_MEASURE}")
+        lines.append(f"  damping measure    {self.damping_measure}")
         for key, val in self.notes.items():
             lines.append(f"  {key.replace('_', ' '):<18s} {val}")
         if self.comparison is not None:
@@ -98,6 +99,24 @@ def _g_nastran_from(s, speeds, refc):
 def _two_zeta(s):
     s = np.asarray(s, complex)
     return -2 * s.real / np.maximum(np.abs(s), 1e-300)
+
+
+def table_interpolator(gaf):
+    """``Q(k)`` of a Nastran table for p-k: cubic splines in k inside the table
+    (:func:`aerotrim.aeroelastic.pk.gaf_interpolator`); below the lowest tabulated k ``k_lo`` the real
+    part is held and the imaginary part scaled by ``k / k_lo`` (Re Q is even and Im Q odd in k), so the
+    aerodynamic damping ``Im Q(k) / k`` of low-frequency and real roots is ``Im Q(k_lo) / k_lo`` as
+    Nastran's PK uses it; above the table Q is held at the last k."""
+    from ..aeroelastic.pk import gaf_interpolator
+    inner = gaf_interpolator(gaf)
+    k_lo = float(gaf.k[0])
+
+    def qfun(k):
+        if k >= k_lo or k_lo == 0.0:
+            return inner(k)
+        Q = inner(k_lo)
+        return Q.real + 1j * Q.imag * (max(k, 0.0) / k_lo)
+    return qfun
 
 
 # ------------------------------------------------------------------------------------ table prep
@@ -192,6 +211,13 @@ class NastranModal:
         return {"semichord": self.semichord, "mach": self.mach, "density": self.density}
 
     @property
+    def qfun(self):
+        """``Q(k)`` for p-k (see :func:`table_interpolator`)."""
+        if getattr(self, "_qfun", None) is None:
+            self._qfun = table_interpolator(self.gaf)
+        return self._qfun
+
+    @property
     def design_speed(self):
         """Physical-weighting speed (m/s): 90 % of the table's p-k flutter speed, or the top speed."""
         vf = self.pk_flutter_speed
@@ -207,9 +233,9 @@ class NastranModal:
             ``damping``: Nastran's ``g``; ``roots`` the converged p-k roots (1/s).
         """
         from ..aeroelastic.divergence import divergence_speed
-        from ..aeroelastic.pk import gaf_interpolator, pk_sweep
+        from ..aeroelastic.pk import pk_sweep
         V = self.speeds if speeds is None else speeds
-        qfun = gaf_interpolator(self.gaf)
+        qfun = self.qfun
         m = self.modal
         out = pk_sweep(m.mass, m.damping, m.stiffness, qfun, self.semichord, self.density, V,
                        m.mode_names, **kw)
@@ -220,8 +246,30 @@ class NastranModal:
             out["mode_names"], out["flutter_speed"], out["flutter_frequency"], out["flutter_mode"], vd,
             "pk", f"nastran-{self.gaf_name}", "g", dict(self.reference), roots=s,
             damping_2zeta=_two_zeta(s), notes={"aerodynamics": f"tabulated {self.gaf_name}, cubic splines in k "
-                                                               f"{self.gaf.k[0]:g}..{self.gaf.k[-1]:g}"})
+                                                               f"{self.gaf.k[0]:g}..{self.gaf.k[-1]:g} (below: "
+                                                               "Re held, Im proportional to k)"})
+        res.root_near = self._pk_root
         return res
+
+    def _pk_root(self, V, p, maxiter=60, tol=1e-9):
+        """The p-k root at speed V (m/s) reached from ``p`` (1/s): eigenvalues of the p-k matrix at
+        ``k = |Im s| b / V``, the one nearest the current guess, iterated until k converges."""
+        from scipy.linalg import eigvals
+        m, b, n = self.modal, self.semichord, self.modal.n_modes
+        Minv = np.linalg.inv(m.mass)
+        q = 0.5 * self.density * V * V
+        s = complex(p)
+        for _ in range(maxiter):
+            k = max(abs(s.imag) * b / V, 1e-5)
+            Q = self.qfun(k)
+            Bq = m.damping - q * (b / V) * Q.imag / k
+            Kq = m.stiffness - q * Q.real
+            A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ Kq, -Minv @ Bq]])
+            ev = eigvals(A)
+            s = ev[np.argmin(abs(ev - s))]
+            if abs(max(abs(s.imag) * b / V, 1e-5) - k) <= tol * max(k, 1e-3):
+                break
+        return s
 
     gaf_name = "QHH"
 
@@ -312,11 +360,23 @@ class NastranModal:
         if static:
             notes["zero_frequency_instabilities"] = static
         notes["fit"] = (f"{fit.method}, {fit.n_states} lag states, relative error "
-                        f"{fit.relative_error:.3g}" if fit.Q is not None else fit.method)
+                        f"{fit.relative_error:.3g} (unweighted, all k)" if fit.Q is not None else fit.method)
+        k_top = float(fit.k[-1]) if fit.k is not None else None
+        if k_top:
+            w = np.asarray(self.modal.frequencies)
+            out_of = [f"{nm} (k = {wi * self.semichord / float(np.min(V)):.3g})"
+                      for nm, wi in zip(self.modal.mode_names, w) if wi * self.semichord / float(np.min(V)) > k_top]
+            if out_of:
+                notes["beyond_fitted_k_at_lowest_speed"] = ", ".join(out_of)
         out = NastranFlutterResult(res.speeds, g, freq, res.mode_names, vf, wf, mode, res.divergence_speed,
                                    "state-space", res.aero, "g", dict(self.reference), roots=s,
                                    damping_2zeta=2 * zeta, notes=notes)
         out.fit = fit
+
+        def root_near(v, p, _A=model.state_matrix, _pv=model.defaults):
+            ev = np.linalg.eigvals(np.array(_A(v, self.density, _pv)))
+            return ev[np.argmin(abs(ev - p))]
+        out.root_near = root_near
         return out
 
     def _oscillatory_crossing(self, model, res, zeta, freq):
@@ -372,14 +432,14 @@ class NastranModal:
             res = self.state_space(rfa or "ms", lags, speeds)
         elif method == "k":
             from ..aeroelastic.kmethod import k_sweep
-            from ..aeroelastic.pk import gaf_interpolator
             m = self.modal
-            out = k_sweep(m.mass, m.stiffness, gaf_interpolator(self.gaf), self.semichord, self.density,
+            out = k_sweep(m.mass, m.stiffness, self.qfun, self.semichord, self.density,
                           self.speeds if speeds is None else speeds, m.mode_names, **kw)
             res = NastranFlutterResult(out["speeds"], out["damping"], out["frequency"], out["mode_names"],
                                        out["flutter_speed"], out["flutter_frequency"], out["flutter_mode"],
                                        None, "k", f"nastran-{self.gaf_name}", "g", dict(self.reference),
-                                       notes={"aerodynamics": "k method: damping is the structural g needed"})
+                                       notes={"aerodynamics": f"tabulated {self.gaf_name}"},
+                                       damping_measure="g = structural damping needed (k method)")
         else:
             raise InputError("method", method, "'pk', 'k' or 'state-space'")
         if self.summary is not None and method != "k":
@@ -414,94 +474,107 @@ class NastranModal:
 
 
 # ------------------------------------------------------------------------------------ compare
+def _crossing(V, g, f, onset=1e-9):
+    """First interpolated crossing of g above ``onset`` with nonzero frequency: (speed, frequency)."""
+    for i in range(len(V) - 1):
+        if g[i] <= onset < g[i + 1] and f[i + 1] > 0:
+            t = (onset - g[i]) / (g[i + 1] - g[i])
+            return float(V[i] + t * (V[i + 1] - V[i])), float(f[i] + t * (f[i + 1] - f[i]))
+    return None, None
+
+
 def compare(result, summary, modes=None, refc=None):
     """aerotrim's flutter against the SOL 145 summary of the same Mach number, mode by mode.
+
+    Each Nastran root is compared with aerotrim's root reached from it at the same velocity: with a
+    ``result.root_near(V, p)`` (set by :meth:`NastranModal.pk`: p-k iteration started at Nastran's
+    root; by :meth:`NastranModal.state_space`: nearest eigenvalue of ``A(V)``), else the nearest of the
+    result's tracked roots (the result must then be computed at the summary's velocities). Both
+    damping series are Nastran's ``g`` (:func:`aerotrim.aero.nastran.nastran_damping_g`).
+    Onsets on both sides are linear interpolations of g between the velocities, as Nastran's summary
+    is read; the ``flutter`` entry compares aerotrim's refined flutter point with Nastran's onset.
 
     Parameters
     ----------
     result : NastranFlutterResult
-        With ``roots`` (p-k or state space) on any speed list covering the summary's.
+        With ``roots`` (1/s; p-k or state space).
     summary : FlutterSummary
     modes : list of int, optional
-        1-based Nastran point numbers of the result's branches (default 1..n).
+        1-based Nastran mode numbers kept in the result (default 1..n).
     refc : float
         Reference chord (m), for Nastran's damping of zero-frequency roots.
 
     Returns
     -------
-    dict with ``damping_measure``, ``nastran_crossings`` / ``aerotrim_crossings`` (per mode, speed m/s and
-    frequency Hz), ``flutter`` (first oscillatory crossing each way and the relative differences) and
-    ``modes`` (per Nastran point: largest |g| and frequency differences at the summary velocities,
-    matching each Nastran root to the nearest aerotrim root).
+    dict with ``damping_measure``, ``flutter`` (first oscillatory onset each way: speed m/s, frequency
+    Hz, relative differences) and ``modes`` (per Nastran mode: its onset speed / frequency or
+    ``unstable_from_start``, aerotrim's on the matched roots, largest |g| and frequency (Hz)
+    differences over the velocities).
     """
     n = len(result.mode_names)
     modes = list(range(1, n + 1)) if modes is None else list(modes)
-    nas_cross = summary.crossings()
-    V = np.asarray(result.speeds)
-    per_mode = []
+    V = np.asarray(result.speeds, float)
     roots = result.roots
-    if roots is not None:
-        for jn in range(summary.damping.shape[0]):
-            if jn + 1 not in modes:
-                continue
-            dg, df = [], []
-            for iv, v in enumerate(summary.velocity[jn]):
-                i = int(np.argmin(abs(V - v)))
-                if abs(V[i] - v) > 1e-6 * max(v, 1.0):
-                    continue
-                p = summary.eigenvalue[jn, iv]
-                s = roots[i]
-                j = int(np.argmin(abs(s - p)))
-                gN = nas.nastran_damping_g(s[j], v, refc)
-                dg.append(abs(gN - summary.damping[jn, iv]))
-                df.append(abs(abs(s[j].imag) / (2 * np.pi) - summary.frequency[jn, iv]))
-            if dg:
-                per_mode.append({"mode": jn + 1, "max_abs_g_difference": float(np.nanmax(dg)),
-                                 "max_abs_frequency_difference_hz": float(np.nanmax(df))})
-    ours = []
-    for j, name in enumerate(result.mode_names):
-        g = np.asarray(result.damping)[:, j]
-        f = np.asarray(result.frequency)[:, j] / (2 * np.pi)
-        rec = {"mode": modes[j], "speed": None, "frequency": None, "unstable_from_start": bool(g[0] > 1e-9)}
-        for i in range(V.size - 1):
-            if g[i] <= 1e-9 < g[i + 1] and f[i + 1] > 0:
-                t = -g[i] / (g[i + 1] - g[i])
-                rec.update(speed=float(V[i] + t * (V[i + 1] - V[i])), frequency=float(f[i] + t * (f[i + 1] - f[i])))
-                break
-        ours.append(rec)
-    osc = [c for c in nas_cross if c["speed"] is not None and c["mode"] in modes]
-    first = min(osc, key=lambda c: c["speed"]) if osc else None
-    fl = {"nastran_speed": None if first is None else first["speed"],
-          "nastran_frequency_hz": None if first is None else first["frequency"],
+    root_near = getattr(result, "root_near", None)
+    per_mode = []
+    for jn in range(summary.damping.shape[0]):
+        if jn + 1 not in modes:
+            continue
+        vN, gN, fN = summary.velocity[jn], summary.damping[jn], summary.frequency[jn]
+        vN, first = np.unique(vN, return_index=True)
+        gN, fN, pN = gN[first], fN[first], summary.eigenvalue[jn][first]
+        rec = {"mode": jn + 1, "nastran_speed": None, "nastran_frequency_hz": None,
+               "nastran_unstable_from_start": bool(gN[0] > 1e-9)}
+        rec["nastran_speed"], rec["nastran_frequency_hz"] = _crossing(vN, gN, fN)
+        s = None
+        if root_near is not None:
+            s = np.array([root_near(v, p) for v, p in zip(vN, pN)])
+        elif roots is not None:
+            idx = [int(np.argmin(abs(V - v))) for v in vN]
+            if all(abs(V[i] - v) <= 1e-6 * max(v, 1.0) for i, v in zip(idx, vN)):
+                s = np.array([roots[i][int(np.argmin(abs(roots[i] - p)))] for i, p in zip(idx, pN)])
+        if s is not None:
+            ga = nas.nastran_damping_g(s, vN, refc)
+            fa = np.abs(s.imag) / (2 * np.pi)
+            rec["aerotrim_unstable_from_start"] = bool(ga[0] > 1e-9)
+            rec["aerotrim_speed"], rec["aerotrim_frequency_hz"] = _crossing(vN, ga, fa)
+            rec["max_abs_g_difference"] = float(np.nanmax(abs(ga - gN)))
+            rec["max_abs_frequency_difference_hz"] = float(np.nanmax(abs(fa - fN)))
+        per_mode.append(rec)
+    onsets = [r for r in per_mode if r["nastran_speed"] is not None]
+    first = min(onsets, key=lambda r: r["nastran_speed"]) if onsets else None
+    fl = {"nastran_speed": None if first is None else first["nastran_speed"],
+          "nastran_frequency_hz": None if first is None else first["nastran_frequency_hz"],
           "nastran_mode": None if first is None else first["mode"],
           "aerotrim_speed": result.flutter_speed,
           "aerotrim_frequency_hz": None if result.flutter_frequency is None else result.flutter_frequency / (2 * np.pi),
           "aerotrim_mode": result.flutter_mode}
     if first is not None and result.flutter_speed is not None:
-        fl["speed_difference"] = result.flutter_speed / first["speed"] - 1
-        fl["frequency_difference"] = fl["aerotrim_frequency_hz"] / first["frequency"] - 1
+        fl["speed_difference"] = result.flutter_speed / first["nastran_speed"] - 1
+        fl["frequency_difference"] = fl["aerotrim_frequency_hz"] / first["nastran_frequency_hz"] - 1
     return {"damping_measure": DAMPING_MEASURE, "mach": summary.mach, "subcase": summary.subcase,
             "method": f"Nastran {summary.method} vs aerotrim {result.method} ({result.aero})",
-            "flutter": fl, "nastran_crossings": [c for c in nas_cross if c["mode"] in modes],
-            "aerotrim_crossings": ours, "modes": per_mode}
+            "flutter": fl, "modes": per_mode}
 
 
 def format_comparison(c):
     """The comparison dict of :func:`compare` as a printed table."""
     fl = c["flutter"]
     f = lambda v, fmt: "-" if v is None else format(v, fmt)
-    lines = [f"SOL 145 comparison (Mach {c['mach']:g}, subcase {c['subcase']}; {c['method']}; damping {c['damping_measure']})",
-             "  mode   Nastran V_f (m/s)  f_f (Hz)   aerotrim V_f (m/s)  f_f (Hz)   max|dg|    max|df| (Hz)"]
-    ours = {r["mode"]: r for r in c["aerotrim_crossings"]}
-    diffs = {r["mode"]: r for r in c["modes"]}
-    for r in c["nastran_crossings"]:
-        o = ours.get(r["mode"], {})
-        dd = diffs.get(r["mode"], {})
-        nv = "unstable" if r["speed"] is None and r["unstable_from_start"] else f(r["speed"], ".2f")
-        ov = "unstable" if o.get("speed") is None and o.get("unstable_from_start") else f(o.get("speed"), ".2f")
-        lines.append(f"  {r['mode']:4d}   {nv:>17s}  {f(r['frequency'], '.4f'):>8s}   {ov:>18s}  "
-                     f"{f(o.get('frequency'), '.4f'):>8s}   {f(dd.get('max_abs_g_difference'), '.2e'):>8s}   "
-                     f"{f(dd.get('max_abs_frequency_difference_hz'), '.2e'):>8s}")
+
+    def onset(r, side):
+        if r.get(f"{side}_speed") is not None:
+            return f"{r[f'{side}_speed']:.2f}", f"{r[f'{side}_frequency_hz']:.4f}"
+        return ("unstable" if r.get(f"{side}_unstable_from_start") else "-"), "-"
+    lines = [f"SOL 145 comparison (Mach {c['mach']:g}, subcase {c['subcase']}; {c['method']}; "
+             f"damping {c['damping_measure']} on both sides)",
+             "  mode   Nastran onset (m/s)  f (Hz)   aerotrim onset (m/s)  f (Hz)   max|dg|    max|df| (Hz)"]
+    for r in c["modes"]:
+        nv, nf = onset(r, "nastran")
+        av, af = onset(r, "aerotrim")
+        lines.append(f"  {r['mode']:4d}   {nv:>19s}  {nf:>7s}   {av:>20s}  {af:>7s}   "
+                     f"{f(r.get('max_abs_g_difference'), '.2e'):>8s}   "
+                     f"{f(r.get('max_abs_frequency_difference_hz'), '.2e'):>8s}")
     if "speed_difference" in fl:
         lines.append(f"  flutter: Nastran {fl['nastran_speed']:.2f} m/s {fl['nastran_frequency_hz']:.4f} Hz (mode "
                      f"{fl['nastran_mode']}), aerotrim {fl['aerotrim_speed']:.2f} m/s {fl['aerotrim_frequency_hz']:.4f} Hz"
@@ -509,9 +582,9 @@ def format_comparison(c):
                      f"{100 * fl['frequency_difference']:+.3f} %")
     else:
         lines.append(f"  flutter: Nastran {f(fl['nastran_speed'], '.2f')}, aerotrim {f(fl['aerotrim_speed'], '.2f')}"
-                     " (an onset inside the velocities of only one side, or none)")
-    lines.append("  ('unstable': g > 0 already at the first velocity; Nastran crossings are linear"
-                 " interpolations of its printed g)")
+                     " (no onset inside the velocities on at least one side)")
+    lines.append("  (aerotrim roots matched to each Nastran root by nearest eigenvalue at its velocities; onsets"
+                 " interpolated linearly in g; 'unstable': g > 0 at the first velocity)")
     return "\n".join(lines)
 
 
