@@ -294,14 +294,18 @@ class TrimProblem:
     def _theta(self, comp):
         """Numeric parameters of the compiled problem: ``(p, fixed values, condition targets)``;
         checks every fixed value against its bounds."""
-        fixed = self._fixed
-        vals = np.array([fixed[n] for n in comp.fixed_names], float)
-        if vals.size and (np.any(vals < comp.fix_lb) or np.any(vals > comp.fix_ub)):
-            for n, v, lo, hi in zip(comp.fixed_names, vals, comp.fix_lb, comp.fix_ub):
-                if not lo <= v <= hi:
-                    raise InputError(n, v, f"a value within its bounds [{lo:g}, {hi:g}]")
-        eq = self._equations
-        return np.concatenate([self.p, vals, comp.const_vals, [eq[k][2] for k, _, _ in comp.eqs]])
+        fixed, eq = self._fixed, self._equations
+        vals = [fixed[n] for n in comp.fixed_names]
+        for n, v, lo, hi in zip(comp.fixed_names, vals, comp.fix_lb_list, comp.fix_ub_list):
+            if not lo <= v <= hi:
+                raise InputError(n, v, f"a value within its bounds [{lo:g}, {hi:g}]")
+        theta = np.empty(comp.n_theta)
+        n_p, n_f = len(self.p), len(vals)
+        theta[:n_p] = self.p
+        theta[n_p:n_p + n_f] = vals
+        theta[n_p + n_f:n_p + n_f + len(comp.const_vals)] = comp.const_vals
+        theta[n_p + len(comp.fixed_idx):] = [eq[k][2] for k, _, _ in comp.eqs]
+        return theta
 
     def _bounds(self, free):
         """Bounds ``(lbx, ubx)`` of the full unknown vector ``(xdot, x, u, p_free)``, fixed entries
@@ -414,6 +418,17 @@ class TrimProblem:
             raise TrimError(self._what(), status, diag)
         return self._result(comp, zs, gs[:n_eq], theta, status, int(stats.get("iter_count", -1)),
                             elapsed, free, "ipopt")
+
+    def _newton_step(self, comp, theta, zf0, tol):
+        """Compiled Newton from ``zf0`` on the cached structure ``comp``; the :class:`TrimResult`
+        when it converges within every bound and limit, else None (the caller falls back to
+        :meth:`solve`). The continuation step of :func:`trim_sweep`."""
+        t0 = time.perf_counter()
+        r = comp.newton.solve(zf0, theta, tol)
+        if not r.converged or not r.extra[1][0] <= 0.0:
+            return None
+        return self._result(comp, r.z, r.residual, theta, "Solve_Succeeded", r.iterations,
+                            time.perf_counter() - t0, list(self._free_params), "newton")
 
     def _what(self):
         return f"trim of '{self.model.name}' ({self.condition.describe()})"
@@ -539,8 +554,7 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
     TrimError
         At the first condition that cannot be trimmed (the message names it).
     """
-    out, history = [], []           # history: (theta, (xdot, x, u, p)) of the last two trims
-    start = guess
+    out, hist = [], []              # (structure, theta, free unknowns) of the last two trims
     for cond in conditions:
         tp = TrimProblem(model, cond, parameters)
         for k, v in (fix or {}).items():
@@ -549,23 +563,29 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
             tp.free(k)
         for k, v in (constraints or {}).items():
             tp.subject_to(k, v)
-        if isinstance(start, TrimResult):
-            tp.warm_start(start)
-        elif start:
-            tp.guess(**start)
-        theta = np.concatenate([tp.p, [v for _, _, v in tp._equations.values()],
-                                [tp._fixed[k] for k in sorted(tp._fixed)]])
-        if predictor and len(history) == 2 and all(len(h[0]) == len(theta) for h in history):
-            (t0, v0), (t1, v1) = history
-            d = t1 - t0
-            dd = float(d @ d)
-            if dd > 0:
-                s = float((theta - t1) @ d) / dd
-                tp._warm = tuple(b + s * (b - a) for a, b in zip(v0, v1))
-        op = tp.solve(tol=tol, options=options, method=method)
+        op = None
+        comp = tp._structure()
+        theta = tp._theta(comp)
+        if hist and method != "ipopt" and hist[-1][0] is comp and comp.square:
+            zf0 = hist[-1][2]
+            if predictor and len(hist) == 2 and hist[0][0] is comp:
+                d = hist[1][1] - hist[0][1]
+                dd = float(d @ d)
+                if dd > 0.0:
+                    zf0 = zf0 + (float((theta - hist[1][1]) @ d) / dd) * (zf0 - hist[0][2])
+            op = tp._newton_step(comp, theta, np.minimum(np.maximum(zf0, comp.lbf), comp.ubf), tol)
+        if op is None:                      # first trim, new structure, or the step failed
+            if out:
+                tp.warm_start(out[-1])
+            elif isinstance(guess, TrimResult):
+                tp.warm_start(guess)
+            elif guess:
+                tp.guess(**guess)
+            op = tp.solve(tol=tol, options=options, method=method)
+        zf = np.concatenate([op.xdot, op.x, op.u,
+                             op.p[[model.parameter_index(n) for n in op.free_parameters]]])
+        hist = (hist + [(comp, theta, zf[comp.free_idx])])[-2:]
         out.append(op)
-        history = (history + [(theta, (op.xdot, op.x, op.u, op.p))])[-2:]
-        start = op
     return out
 
 
@@ -610,7 +630,7 @@ class _Compiled:
         named = [meta.z_index[n] for n in fixed_names]
         const = [i for i in np.flatnonzero(lb == ub) if i not in set(named)]
         fixed_idx = np.array(named + const, int)
-        self.fix_lb, self.fix_ub = lb[named], ub[named]
+        self.fix_lb_list, self.fix_ub_list = lb[named].tolist(), ub[named].tolist()
         self.const_vals = lb[const]
         self.fixed_idx = fixed_idx
         self.lb, self.ub = lb, ub
@@ -624,6 +644,7 @@ class _Compiled:
         ZC = ca.SX.sym("z_fixed", len(fixed_idx))
         T = ca.SX.sym("target", len(eqs))
         self.theta = ca.vertcat(P, ZC, T)
+        self.n_theta = self.theta.numel()
         entries = [None] * nz
         for k, i in enumerate(self.free_idx):
             entries[i] = ZF[k]
