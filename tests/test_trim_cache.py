@@ -195,3 +195,15 @@ def test_chord_newton_reuses_the_jacobian_on_a_nearly_linear_system():
     nw = _scalar_newton(lambda z, th: 3.0 * z + 1e-3 * ca.sin(z) - th)
     r = nw.solve_damped([0.0], [2.0], tol=1e-14)
     assert r.converged and r.jacobians < r.iterations
+
+
+def test_sweep_across_structures_and_with_ipopt(navion):
+    conds = [at.LevelFlight(speed=50.0), at.Turn(speed=50.0, bank_angle=0.3),
+             at.Turn(speed=50.0, bank_angle=0.4), at.LevelFlight(speed=52.0)]
+    ops = trim_sweep(navion, conds)
+    refs = trim_sweep(navion, conds, method="ipopt")
+    assert [o.solver for o in refs] == ["ipopt"] * 4
+    for op, ref, cond in zip(ops, refs, conds):
+        assert op.condition is cond and op.max_residual < 1e-10
+        assert np.max(np.abs(_z(op) - _z(ref))) < 1e-10
+    assert ops[2]["phi"] == pytest.approx(0.4, abs=1e-12)
