@@ -14,10 +14,11 @@ numeric parameters that change from solve to solve without a rebuild):
 Neither imposes bounds: the caller checks the bounds at the root and falls back to an
 inequality-aware solver (Ipopt) when one is violated.
 
-Thread note: a dense LU of the Jacobians met here (tens of unknowns) takes ~10 us and OpenBLAS does not
-thread it, while entering and leaving ``threadpoolctl.threadpool_limits(1)`` costs ~0.3 ms on this
-machine, so the solvers do not limit BLAS threads themselves (measured 2026-12, see
-``benchmarks/trim.py``).
+Thread note (measured on the 2-core development machine, loaded): the compiled Newton does its
+linear algebra in CasADi's own sparse QR (no BLAS); a dense 24 x 24 LU in numpy/scipy takes ~10-16 us
+and OpenBLAS does not thread it; an Ipopt trim took the same time with and without
+``threadpoolctl.threadpool_limits(1)``; and entering and leaving that context costs ~0.3 ms, more than
+a whole cached trim. So nothing here limits BLAS threads.
 """
 
 from __future__ import annotations

@@ -75,14 +75,14 @@ def main(repeats=7):
     for name, cond in cases.items():
         t_cold, _ = median_time(lambda: at.trim(ac, cond), repeats, setup=drop)
         op = at.trim(ac, cond)
-        t_rep, op = median_time(lambda: at.trim(ac, cond), max(repeats, 50))
-        t_warm, opw = median_time(lambda: at.trim(ac, cond, guess=op), max(repeats, 50))
+        t_rep, op = median_time(lambda: at.trim(ac, cond), max(repeats, 101))
+        t_warm, opw = median_time(lambda: at.trim(ac, cond, guess=op), max(repeats, 101))
         t_ip, opi = median_time(lambda: at.trim(ac, cond, method="ipopt"), repeats)
         G, Gb, z0 = residual_functions(ac, cond)
         f_plain = lambda zf: np.asarray(G(zf)).ravel()          # noqa: E731
         f_buf = lambda zf: Gb(zf)[0]                            # noqa: E731
         t_fs, (sol, nfev, _) = median_time(lambda: run_fsolve(f_plain, z0), repeats)
-        t_fb, _ = median_time(lambda: run_fsolve(f_buf, z0), max(repeats, 20))
+        t_fb, _ = median_time(lambda: run_fsolve(f_buf, z0), max(repeats, 101))
         res_fs = float(np.max(np.abs(f_plain(sol))))
         print(f"{name:<17s} {t_cold * us:8.0f} {t_rep * us:9.0f} {op.iterations:3d} {t_warm * us:8.0f} "
               f"{opw.iterations:3d} {t_ip * us:8.0f} {opi.iterations:3d} {op.max_residual:8.1e} | "
@@ -93,10 +93,11 @@ def main(repeats=7):
     speeds = np.linspace(40.0, 70.0, 20)
     conds = [at.LevelFlight(speed=float(v), altitude=0.0) for v in speeds]
     sweep = lambda: trim_sweep(ac, conds)                     # noqa: E731
+    many = max(repeats, 21)                                     # cheap runs: more repeats
     t_cold, _ = median_time(sweep, repeats, setup=drop)
-    t_sw, ops = median_time(sweep, repeats)
-    t_sw0, ops0 = median_time(lambda: trim_sweep(ac, conds, predictor=False), repeats)
-    t_loop, _ = median_time(lambda: [at.trim(ac, c) for c in conds], repeats)
+    t_sw, ops = median_time(sweep, many)
+    t_sw0, ops0 = median_time(lambda: trim_sweep(ac, conds, predictor=False), many)
+    t_loop, _ = median_time(lambda: [at.trim(ac, c) for c in conds], many)
     fns = [residual_functions(ac, c) for c in conds]            # prebuilt, outside the timing
 
     def fsolve_sweep(buffered, warm):
@@ -112,8 +113,8 @@ def main(repeats=7):
     # FD Jacobian at a near-root is poor), so the baseline is the faster of the two starts
     t_fw, (nfev_w, res_fw) = median_time(lambda: fsolve_sweep(False, True), repeats)
     t_fc, (nfev_c, res_fc) = median_time(lambda: fsolve_sweep(False, False), repeats)
-    t_fbw, _ = median_time(lambda: fsolve_sweep(True, True), repeats)
-    t_fbc, _ = median_time(lambda: fsolve_sweep(True, False), repeats)
+    t_fbw, _ = median_time(lambda: fsolve_sweep(True, True), many)
+    t_fbc, _ = median_time(lambda: fsolve_sweep(True, False), many)
     its = sum(o.iterations for o in ops)
     its0 = sum(o.iterations for o in ops0)
     res_at = max(o.max_residual for o in ops)
