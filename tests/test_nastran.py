@@ -193,3 +193,20 @@ def test_cli_analyse_prints_the_comparison(tmp_path):
     out = _cli("analyse", str(PROBLEM), "--out", str(tmp_path / "o"))
     assert out.count("SOL 145 comparison") == 2 and "g = 2 Re(p)/Im(p) (Nastran)" in out
     assert "speed +0.0" in out
+
+
+def test_op2_reader_is_clear_about_what_it_can_do():
+    # the run's OP2 holds only complex flutter eigenvalues; pyNastran 1.3.4's OP2 reader does not
+    # import on numpy >= 2.4: either way the answer names what is missing
+    try:
+        out = nas.read_op2_modal(DATA / "bah_plane_qhh.op2")
+    except InputError as exc:
+        assert "pyNastran" in str(exc)
+    else:
+        assert "mass" not in out
+
+
+def test_strip_theory_entry_points_refuse_the_nastran_model(wing):
+    import aerotrim as at
+    with pytest.raises(InputError, match="tabulated QHH"):
+        at.flutter(wing)

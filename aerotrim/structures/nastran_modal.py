@@ -211,6 +211,12 @@ class NastranModal:
         return {"semichord": self.semichord, "mach": self.mach, "density": self.density}
 
     @property
+    def aero_matrices(self):
+        raise InputError("aero_matrices", "nastran_modal", "the tabulated QHH of the run: use "
+                         "system.run_flutter(method) / system.pk() / system.state_space() (strip-theory "
+                         "aerodynamics do not apply)")
+
+    @property
     def qfun(self):
         """``Q(k)`` for p-k (see :func:`table_interpolator`)."""
         if getattr(self, "_qfun", None) is None:
@@ -465,7 +471,9 @@ class NastranModal:
             with atomic_path(plot) as tmp:
                 fit.plot(path=tmp)
         if args.json:
-            emit_json({**fit.to_dict(), **notes, "mach": self.mach})
+            emit_json({**fit.to_dict(), **notes, "mach": self.mach,
+                       "relative_error_note": "unweighted over all fitted k (the weights favour the "
+                                              "terms that move the flutter roots)"})
         else:
             print(fit)
             for key, val in notes.items():
@@ -719,9 +727,11 @@ def analyse(args):
     from pathlib import Path as _P
 
     from .. import load
+    from ..cli.common import atomic_path, check_directory
     system = load(args.problem)
-    out = _P(args.out) if args.out else _P("aerotrim-out")
-    out.mkdir(parents=True, exist_ok=True)
+    stem = _P(str(system.name)).name
+    files = [f"{stem}_{method}_vg.png" for method in ("pk", "state-space")]
+    out = check_directory(args.out or "aerotrim-out", "--out", files, getattr(args, "force", False))
     m = system.modal
     print(f"{system.name}: Nastran modal model, Mach {system.mach:g}, density {system.density:.4g} kg/m^3, "
           f"b = REFC/2 = {system.semichord:g} m, {system.gaf.k.size} k values {system.gaf.k[0]:g}..{system.gaf.k[-1]:g}")
@@ -732,7 +742,8 @@ def analyse(args):
     for method in ("pk", "state-space"):
         res = system.run_flutter(method)
         print(res)
-        path = out / f"{_P(str(system.name)).name}_{method}_vg.png"
-        res.plot(str(path))
+        path = out / f"{stem}_{method}_vg.png"
+        with atomic_path(path) as tmp:
+            res.plot(str(tmp))
         print(f"V-g / V-f plot written to {path}")
     return 0
