@@ -263,7 +263,7 @@ class TrimProblem:
         m = self.model
         free = tuple(self._free_params.items())
         eqs = tuple((k, kind, name) for k, (kind, name, _) in self._equations.items())
-        key = (eqs, tuple(self._fixed), free, tuple(self._user))
+        key = (eqs, tuple(self._fixed), free, tuple((n, _hashable(fn)) for n, fn in self._user))
         cache = m._cache.get(_CACHE_KEY)
         if cache is None:
             cache = m._cache[_CACHE_KEY] = {}
@@ -589,6 +589,16 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
     return out
 
 
+def _hashable(fn):
+    """``fn`` itself as a cache-key part, or its id when it is unhashable (the cached structure keeps
+    ``fn`` alive, so the id cannot be reused while the entry exists)."""
+    try:
+        hash(fn)
+        return fn
+    except TypeError:
+        return ("id", id(fn))
+
+
 class _Meta:
     """Per-model numbers trim needs on every call, computed once (cached in ``model._cache``)."""
 
@@ -687,6 +697,7 @@ class _Compiled:
         self.free_names = [znames[i] for i in self.free_idx]
         self._newton = None
         self._ipopt = {}
+        self.user = user                    # keeps the user functions (part of the key) alive
 
     @property
     def newton(self):

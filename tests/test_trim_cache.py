@@ -207,3 +207,19 @@ def test_sweep_across_structures_and_with_ipopt(navion):
         assert op.condition is cond and op.max_residual < 1e-10
         assert np.max(np.abs(_z(op) - _z(ref))) < 1e-10
     assert ops[2]["phi"] == pytest.approx(0.4, abs=1e-12)
+
+
+def test_unhashable_user_equation_objects_are_cached_by_identity(navion):
+    class Throttle:                          # eq=True without a hash: unhashable
+        __hash__ = None
+
+        def __init__(self, value):
+            self.value = value
+
+        def __call__(self, xd, x, u, p):
+            return u[navion.control_index("throttle")] - self.value
+
+    for value in (0.45, 0.5):
+        tp = at.TrimProblem(navion, at.LevelFlight(speed=50.0)).free("airspeed")
+        op = tp.subject_to("throttle_set", expr=Throttle(value)).guess(u=50.0).solve()
+        assert op["throttle"] == pytest.approx(value, abs=1e-12)
