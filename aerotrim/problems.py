@@ -105,13 +105,8 @@ def read_problem(name):
     for key in ("kind", "name"):
         if not isinstance(data.get(key), str):
             raise InputError(f"{path.name}: {key}", data.get(key), "a top-level string")
-    if data["kind"] not in BUILDERS:
-        import difflib
-        close = difflib.get_close_matches(data["kind"], list(BUILDERS), n=1)
-        raise InputError(f"{path.name}: kind", data["kind"],
-                         (f"did you mean {close[0]!r}? " if close else "") + f"one of {sorted(BUILDERS)}")
     from .io.schemas import validate_problem
-    validate_problem(data, path.name)
+    validate_problem(data, path.name, BUILDERS.get(data["kind"], "").split(":")[0] or None)
     data["_path"] = str(path)
     return data
 
@@ -131,10 +126,13 @@ def load(name, **overrides):
         data.update(overrides)
         from .io.schemas import validate_problem
         validate_problem({k: v for k, v in data.items() if not k.startswith("_")},
-                         Path(data["_path"]).name)
+                         Path(data["_path"]).name, BUILDERS.get(data["kind"], "").split(":")[0] or None)
     kind = data["kind"]
     if kind not in BUILDERS:
-        raise InputError(f"{Path(data['_path']).name}: kind", kind, f"one of {sorted(BUILDERS)}")
+        import difflib
+        close = difflib.get_close_matches(str(kind), list(BUILDERS), n=1)
+        raise InputError(f"{Path(data['_path']).name}: kind", kind,
+                         (f"did you mean {close[0]!r}? " if close else "") + f"one of {sorted(BUILDERS)}")
     module, func = BUILDERS[kind].split(":")
     return getattr(importlib.import_module(module), func)(data)
 

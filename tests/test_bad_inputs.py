@@ -83,6 +83,10 @@ PROBLEM_CASES = {
                            "e = -0.1"),
     "r2 below x_theta^2": ("typical_section_hp", "r2 = 0.24", "r2 = 0.005", "flutter", "r2"),
     "beam inf stiffness": ("patil_hale_wing_nonlinear", "GJ = 1.0e4", "GJ = inf", "static", "GJ"),
+    # counts that would exhaust memory
+    "huge n_elements": ("goland_wing", "n_elements = 20", "n_elements = 10000000", "flutter", "n_elements"),
+    "huge speeds count in the file": ("goland_wing", "speeds = [50.0, 250.0, 201]",
+                                      "speeds = [50.0, 250.0, 1e12]", "flutter", "speeds"),
     # wrong types and names
     "[trim] speed = 'fast'": ("navion", "speed = 53.64       #", 'speed = "fast"  #', "analyse",
                               "[trim].speed"),
@@ -256,6 +260,16 @@ def test_strain_equation_is_named_by_its_signal():
     exc = name_equations(SolveError("static", "not converged", ["largest residual 1 at equation 1"]),
                          wing, speed=1000.0)
     assert "strain wing_e0_twist" in str(exc) and "speed = 1000 m/s" in str(exc)
+
+
+def test_trim_print_rounds_numerical_noise():
+    from aerotrim.cli.common import clean_noise
+    text = "Trim: max residual 3e-14\n  state     q           9.7e-29 rad/s\n  output    gamma            -0 rad  (-0.000 deg)"
+    lines = clean_noise(text).splitlines()
+    assert lines[0].endswith("3e-14")                       # not a table row: unchanged
+    assert "e-29" not in lines[1] and lines[1].split()[2] == "0"
+    assert "-0" not in lines[2] and "(0.000 deg)" in lines[2]
+    assert "1e-12" in lines[-1]
 
 
 # ---------------------------------------------------------------------- valid but odd: one warning

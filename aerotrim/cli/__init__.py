@@ -27,7 +27,7 @@ from ..errors import (AerotrimError, InputError, SolveError, clear_interrupt, in
                       note_interrupt)
 
 #: sub-command modules, each with ``register(subparsers)``
-COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static"]
+COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static", "sweep"]
 
 #: problem kind -> "module:function(problem_name, args)" run by ``aerotrim analyse``
 ANALYSE = {
@@ -65,7 +65,10 @@ def _analyse(args):
     from ..problems import read_problem
     kind = read_problem(args.problem)["kind"]
     if kind not in ANALYSE:
-        raise InputError("problem kind", kind, f"one of {sorted(ANALYSE)} for 'analyse'")
+        import difflib
+        close = difflib.get_close_matches(str(kind), list(ANALYSE), n=1)
+        raise InputError("problem kind", kind, (f"did you mean {close[0]!r}? " if close else "")
+                         + f"one of {sorted(ANALYSE)} for 'analyse'")
     module, func = ANALYSE[kind].split(":")
     return getattr(importlib.import_module(module), func)(args)
 

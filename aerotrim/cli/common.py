@@ -6,13 +6,46 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 
 from ..errors import InputError
 from ..io.output import atomic_path, check_destination, check_directory
 
-__all__ = ["finite_float", "positive_float", "nonnegative_float", "count", "speeds_triple",
+__all__ = ["clean_noise", "NOISE", "finite_float", "positive_float", "nonnegative_float", "count", "speeds_triple",
            "refuse_unused", "add_force", "out_file", "atomic_path", "check_directory",
            "MAX_COUNT"]
+
+#: printed trim values below this magnitude are numerical noise and print as 0
+NOISE = 1e-12
+
+_NEG_ZERO = re.compile(r"(?<![\w.])-(0(?:\.0+)?)(?![\w.\d])")
+_TINY = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?e-(\d+)(?![\w.])")
+
+
+def clean_noise(text, prefixes=("  state", "  control", "  output", "  parameter")):
+    """Print numerical noise (``|v| < NOISE``, e.g. ``q 9.7e-29``) as 0 in table rows of ``text``.
+
+    Only rows starting with ``prefixes`` change; a final line states the threshold when any value
+    was rounded.
+    """
+    changed = False
+
+    def zero(m):
+        nonlocal changed
+        if abs(float(m.group(0))) < NOISE:
+            changed = True
+            return "0".rjust(len(m.group(0)))
+        return m.group(0)
+
+    def clean(line):
+        line = re.sub(r"\(-(0\.0+) ", r"(\1 ", _TINY.sub(zero, line))
+        return _NEG_ZERO.sub(lambda m: " " + m.group(1), line)
+
+    lines = [clean(line) if line.startswith(prefixes) else line for line in text.splitlines()]
+    if changed:
+        lines.append(f"  (|values| < {NOISE:g} are numerical noise, shown as 0)")
+    return "\n".join(lines)
+
 
 #: the largest sweep or grid count accepted on the command line (a typo such as 1e12 is refused
 #: before anything is allocated)

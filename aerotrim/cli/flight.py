@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .common import (add_force, atomic_path, check_directory, finite_float, nonnegative_float,
-                     out_file, positive_float)
+from .common import (add_force, atomic_path, check_directory, clean_noise, finite_float,
+                     nonnegative_float, out_file, positive_float)
 
 _CONDITION_EPILOG = """examples:
   aerotrim {cmd} navion                                   level flight at the problem's [trim] speed
@@ -113,7 +113,7 @@ def cmd_trim(args):
     if args.json:
         emit_json(op.to_dict())
     else:
-        print(op)
+        print(clean_noise(str(op)))
     return 0
 
 
@@ -133,7 +133,7 @@ def cmd_linearize(args):
         d.update(lin.to_dict())
         emit_json(d)
     else:
-        print(op)
+        print(clean_noise(str(op)))
         print()
         print(lin.modes)
         if out is not None:
@@ -210,7 +210,7 @@ def analyse(args):
     speed = float(cond.get("speed", 0.0)) or _default_speed(args.problem)
     op = at.trim(model, at.LevelFlight(speed=speed, altitude=float(cond.get("altitude", 0.0))))
     lin = at.linearize(model, op)
-    print(op)
+    print(clean_noise(str(op)))
     print()
     print(lin.modes)
     print()

@@ -105,13 +105,23 @@ _MODULES = {"rigid_aircraft": "aerotrim.aircraft.rigid",
             "flexible_wing": "aerotrim.beam.flexible_wing", "manoeuvre": "aerotrim.ocp.spec"}
 
 
-def schema_for(kind):
-    """The schema of a problem kind (with the builder module's ``PROBLEM_SCHEMA`` merged in)."""
-    schema = SCHEMAS[kind]
-    try:
-        extra = getattr(importlib.import_module(_MODULES[kind]), "PROBLEM_SCHEMA", None)
-    except ImportError:
-        extra = None
+def schema_for(kind, module=None):
+    """The schema of a problem kind, or None when it has none.
+
+    The builder module's ``PROBLEM_SCHEMA`` (``module`` or the known one of the kind) is merged
+    into the schema here; for a kind without a schema here it is the whole schema (``kind``,
+    ``name`` and ``description`` are added).
+    """
+    schema = SCHEMAS.get(kind)
+    module = module or _MODULES.get(kind)
+    extra = None
+    if module:
+        try:
+            extra = getattr(importlib.import_module(module), "PROBLEM_SCHEMA", None)
+        except ImportError:
+            extra = None
+    if schema is None:
+        return dict(_COMMON, **extra) if extra else None
     if extra:
         schema = copy.deepcopy(schema)
         for key, spec in extra.items():
@@ -205,11 +215,50 @@ def _clamped_wing(data, file):
                              "(inertia about the elastic axis includes the CG offset)")
 
 
+#: upper limits of counts in problem files (a typo such as 1e6 elements is refused, not allocated)
+COUNT_LIMITS = {"n_elements": 5000, "elements": 5000, "n_modes": 1000, "inflow_states": 100,
+                "quadrature": 10, "intervals": 100000, "degree": 20, "substeps": 1000}
+MAX_SPEEDS = 100000
+
+
+def _counts(table, where):
+    """Check the counts of ``table`` and its sub-tables against :data:`COUNT_LIMITS`."""
+    for key, value in table.items():
+        field = join(where, key)
+        if key in COUNT_LIMITS and isinstance(value, int) and not 1 <= value <= COUNT_LIMITS[key]:
+            raise InputError(field, value, f"an integer from 1 to {COUNT_LIMITS[key]}")
+        if key == "speeds" and isinstance(value, list) and len(value) == 3 \
+                and isinstance(value[2], (int, float)) and not value[2] <= MAX_SPEEDS:
+            raise InputError(field, value, f"[start, stop, count] with count <= {MAX_SPEEDS}")
+        if isinstance(value, dict):
+            _counts(value, f"{where}[{key}]" if where.endswith(": ") else f"{where}.{key}")
+        elif isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+            for i, item in enumerate(value):
+                _counts(item, f"{where}[[{key}]] {i}")
+
+
+def _finite(table, where):
+    """No NaN anywhere, and no inf, in a table of a kind without a schema."""
+    import math
+    for key, value in table.items():
+        field = join(where, key)
+        if isinstance(value, float) and not math.isfinite(value):
+            raise InputError(field, value, "a finite number")
+        if isinstance(value, dict):
+            _finite(value, f"{where}[{key}]" if where.endswith(": ") else f"{where}.{key}")
+        elif isinstance(value, list):
+            for i, v in enumerate(value):
+                if isinstance(v, dict):
+                    _finite(v, f"{where}[[{key}]] {i}")
+                elif isinstance(v, float) and not math.isfinite(v):
+                    raise InputError(f"{field}[{i}]", v, "a finite number")
+
+
 _PHYSICAL = {"rigid_aircraft": _rigid, "typical_section": _typical_section,
              "clamped_wing": _clamped_wing}
 
 
-def validate_problem(data, file):
+def validate_problem(data, file, module=None):
     """Check a parsed problem dict of a known kind: known tables and keys, types, physics.
 
     Parameters
@@ -218,11 +267,18 @@ def validate_problem(data, file):
         The parsed TOML (``kind`` and ``name`` present).
     file : str
         The file name used in messages (``"navion.toml"``).
+    module : str, optional
+        The builder module of the kind (its ``PROBLEM_SCHEMA`` extends or gives the schema).
+
+    A kind with no schema (here or in its builder module) is only checked for finite numbers.
     """
     kind = data.get("kind")
-    if kind not in SCHEMAS:
+    schema = schema_for(kind, module)
+    if schema is None:
+        _finite(data, f"{file}: ")
         return data
-    check_table(data, schema_for(kind), f"{file}: ")
+    check_table(data, schema, f"{file}: ")
+    _counts(data, f"{file}: ")
     name = data.get("name")
     if isinstance(name, str) and (not name.strip() or any(c in name for c in '/\\\0:*?"<>|')):
         raise InputError(f"{file}: name", name,
