@@ -1,0 +1,274 @@
+"""Executors of a study: in-process, a local process pool, Dask distributed.
+
+Each executor runs the batches of the plan with :func:`aerotrim.studies.pipeline.run_batch` and
+hands every finished row to ``on_row`` in the calling (main) thread, which writes it to the store:
+
+- :class:`Sequential`: in this process; a row is committed as soon as its case finishes.
+- :class:`ProcessPool`: ``concurrent.futures.ProcessPoolExecutor`` with N workers (forkserver
+  start on Linux with aerotrim preloaded, so a worker starts in milliseconds); workers ignore
+  SIGINT (the parent handles Ctrl-C) and use one BLAS thread. A batch's rows are committed when
+  the batch returns. A worker that dies (killed, out of memory) breaks the pool: the pool is
+  restarted and the batches that had not returned run again from the same start (so their results
+  are the same); a batch that kills its worker three times is recorded as failed.
+- :class:`Dask`: ``distributed.Client`` on a scheduler address (``tcp://host:8786``) or on a
+  ``LocalCluster`` started here; Dask reschedules the tasks of a lost worker by itself.
+
+A case's computation depends only on the study and its batch, never on the executor, so the
+three give the same numbers.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing as mp
+import os
+import signal
+import sys
+import time
+
+from ..errors import InputError
+from .pipeline import run_batch
+
+__all__ = ["Sequential", "ProcessPool", "Dask", "make_executor"]
+
+#: times a batch may be resubmitted after its worker died
+MAX_BATCH_RETRIES = 3
+
+
+def _failed_rows(batch, message):
+    index, entries, _ = batch
+    return [{"idx": idx, "case_id": cid, "inputs": inputs, "state": None, "batch": index,
+             "outputs": {}, "arrays": None, "status": "failed", "message": message,
+             "elapsed": 0.0, "worker": None}
+            for idx, cid, inputs, todo, _ in entries if todo]
+
+
+class Sequential:
+    """Run every batch in this process, in plan order (rows committed case by case)."""
+
+    name = "sequential"
+    workers = 1
+
+    def __init__(self):
+        self.startup_time = 0.0
+
+    def run(self, spec_json, batches, on_row, on_batch):
+        for b in batches:
+            res = run_batch(spec_json, b, emit=on_row)
+            on_batch(res, rows_emitted=True)
+
+    def close(self):
+        pass
+
+
+def _pool_init():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from .pipeline import _limit_threads
+    _limit_threads()
+
+
+def _noop():
+    return os.getpid()
+
+
+class ProcessPool:
+    """A local pool of ``workers`` processes (see the module docstring)."""
+
+    name = "process pool"
+
+    def __init__(self, workers):
+        self.workers = int(workers)
+        self.pool = None
+        self.startup_time = 0.0
+        self.restarts = 0
+
+    def _context(self):
+        if sys.platform.startswith("linux"):
+            ctx = mp.get_context("forkserver")
+            ctx.set_forkserver_preload(["aerotrim", "aerotrim.studies.pipeline", "casadi",
+                                        "numpy", "scipy.linalg"])
+            return ctx
+        return mp.get_context("spawn")
+
+    def start(self):
+        t0 = time.perf_counter()
+        self.pool = cf.ProcessPoolExecutor(self.workers, mp_context=self._context(),
+                                           initializer=_pool_init)
+        # start every worker now (not on the first batches), so the start-up is not per case
+        list(cf.wait([self.pool.submit(_noop) for _ in range(self.workers)])[0])
+        self.startup_time += time.perf_counter() - t0
+
+    def _kill(self):
+        pool, self.pool = self.pool, None
+        if pool is None:
+            return
+        procs = list(getattr(pool, "_processes", {}) .values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in procs:              # our own workers only (still running a batch)
+            try:
+                p.terminate()
+            except Exception:  # pragma: no cover
+                pass
+        for p in procs:
+            try:
+                p.join(5)
+            except Exception:  # pragma: no cover
+                pass
+
+    def run(self, spec_json, batches, on_row, on_batch):
+        if self.pool is None:
+            self.start()
+        tries = {}
+        queue = list(batches)
+        pending = {}
+        try:
+            while queue or pending:
+                for b in queue:
+                    pending[self.pool.submit(run_batch, spec_json, b)] = b
+                queue = []
+                done, _ = cf.wait(list(pending), timeout=0.25, return_when=cf.FIRST_COMPLETED)
+                broken = False
+                for f in done:
+                    b = pending.pop(f)
+                    try:
+                        res = f.result()
+                    except cf.process.BrokenProcessPool:
+                        broken = True
+                        tries[b[0]] = tries.get(b[0], 0) + 1
+                        if tries[b[0]] > MAX_BATCH_RETRIES:
+                            on_batch({"rows": _failed_rows(
+                                b, f"worker process died {MAX_BATCH_RETRIES + 1} times running "
+                                   "this batch (killed, or out of memory)"), "build_time": 0.0,
+                                "worker": None})
+                        else:
+                            queue.append(b)
+                        continue
+                    on_batch(res)
+                if broken:
+                    # every other batch in flight fails with the pool too: collect and requeue
+                    for f in list(pending):
+                        b = pending.pop(f)
+                        try:
+                            on_batch(f.result(timeout=0))
+                        except Exception:  # noqa: BLE001 - BrokenProcessPool or not finished
+                            queue.append(b)
+                    self._kill()
+                    self.restarts += 1
+                    self.start()
+        except BaseException:
+            # Ctrl-C: keep every batch that had already returned, then stop the workers
+            for f, b in pending.items():
+                if f.done() and not f.cancelled() and f.exception() is None:
+                    on_batch(f.result())
+            self._kill()
+            raise
+
+    def close(self):
+        if self.pool is not None:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+            self.pool = None
+
+
+class Dask:
+    """Dask distributed: a running scheduler (``address``) or a ``LocalCluster`` of ``workers``."""
+
+    name = "dask"
+
+    def __init__(self, address=None, workers=2, local=False):
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise InputError("--scheduler" if address else "--dask", address or "local",
+                             "Dask distributed installed: pip install 'aerotrim[dask]'") from None
+        self.address, self.local, self.n = address, local, int(workers)
+        self.client = self.cluster = None
+        self.startup_time = 0.0
+        self.workers = self.n
+
+    def start(self):
+        import logging
+        from distributed import Client, LocalCluster
+        t0 = time.perf_counter()
+        if self.local:
+            self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=1, processes=True,
+                                        dashboard_address=None, silence_logs=logging.ERROR)
+            self.client = Client(self.cluster)
+        else:
+            try:
+                self.client = Client(self.address, timeout=30)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise InputError("--scheduler", self.address,
+                                 f"the address of a running Dask scheduler ({exc})") from None
+        self.workers = max(1, sum(self.client.nthreads().values()))
+        self.client.run(_limit_threads_remote)
+        self.startup_time += time.perf_counter() - t0
+
+    def run(self, spec_json, batches, on_row, on_batch):
+        from distributed import as_completed
+        if self.client is None:
+            self.start()
+        futs = {}
+        for b in batches:
+            f = self.client.submit(run_batch, spec_json, b, pure=False, priority=-b[0])
+            futs[f] = b
+        try:
+            for f in as_completed(list(futs)):
+                b = futs.pop(f)
+                try:
+                    res = f.result()
+                except Exception as exc:  # noqa: BLE001 - KilledWorker after repeated deaths
+                    if isinstance(exc, KeyboardInterrupt):
+                        raise
+                    res = {"rows": _failed_rows(b, f"{type(exc).__name__}: {exc}"),
+                           "build_time": 0.0, "worker": None}
+                on_batch(res)
+        except BaseException:
+            done = [f for f in futs if f.status == "finished"]
+            for f in done:
+                try:
+                    on_batch(f.result(timeout=1))
+                except Exception:  # noqa: BLE001
+                    pass
+            self.client.cancel(list(futs))
+            raise
+
+    def close(self):
+        if self.client is not None:
+            try:
+                self.client.close()
+            except Exception:  # pragma: no cover
+                pass
+            self.client = None
+        if self.cluster is not None:
+            try:
+                self.cluster.close()
+            except Exception:  # pragma: no cover
+                pass
+            self.cluster = None
+
+
+def _limit_threads_remote():
+    from .pipeline import _limit_threads
+    _limit_threads()
+    return os.getpid()
+
+
+def make_executor(workers=1, scheduler=None, dask=None):
+    """The executor for these options: ``scheduler`` address -> Dask; ``dask="local"`` -> a Dask
+    LocalCluster of ``workers`` (at least 2 unless given); ``workers > 1`` -> process pool; else
+    in-process."""
+    if scheduler is not None and dask is not None:
+        raise InputError("--scheduler", scheduler, "either --scheduler ADDRESS or --dask local, not both")
+    if dask is not None and dask != "local":
+        raise InputError("--dask", dask, '"local" (or give --scheduler ADDRESS)')
+    if workers is None:
+        workers = 2 if dask else 1
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
+        raise InputError("workers", workers, "a positive integer")
+    if scheduler is not None:
+        return Dask(address=scheduler)
+    if dask:
+        return Dask(workers=workers, local=True)
+    if workers > 1:
+        return ProcessPool(workers)
+    return Sequential()

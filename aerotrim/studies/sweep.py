@@ -1,0 +1,431 @@
+"""``at.Sweep``: run a design study (a grid of cases through a pipeline) into a resumable store.
+
+::
+
+    import aerotrim as at
+    sw = at.Sweep("studies/navion_envelope")                 # built-in, a path, or a dict
+    res = sw.run(store="envelope.sqlite", workers=2)           # or dask="local", scheduler="tcp://..."
+    print(res.summary())
+    res.plot("alpha", x="speed", by="altitude", path="alpha.png")
+
+Rerunning the same study on the same store skips the finished cases (failed ones too, unless
+``retry_failed``); Ctrl-C or a killed worker loses no committed case.
+"""
+
+from __future__ import annotations
+
+import collections
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError, interrupt_guard, raise_if_interrupted
+from .executors import make_executor
+from .pipeline import Context
+from .spec import expand_cases, plan, read_study, study_from_dict, study_hash
+from .store import Store
+
+__all__ = ["Sweep", "StudyResults", "RunStats"]
+
+
+def _one_blas_thread():
+    """One BLAS thread while the study runs in this process (small dense cases: threads only
+    oversubscribe the cores; a 12x12 solve goes from milliseconds to microseconds)."""
+    import scipy.linalg  # noqa: F401 - load its BLAS first
+    from threadpoolctl import threadpool_limits
+    return threadpool_limits(1)
+
+
+class RunStats:
+    """Timing of one :meth:`Sweep.run`.
+
+    Attributes
+    ----------
+    executor : str
+        ``"sequential"``, ``"process pool"`` or ``"dask"``; ``workers`` their number.
+    total, skipped, ran, failed : int
+        Cases in the study, finished before (skipped), computed now, failed now.
+    wall : float
+        Wall time of the run (s), executor start-up included.
+    startup : float
+        Starting the workers (s): processes, imports, a Dask cluster.
+    build_times : list of float
+        One-off per worker: reading the problem and building its model (s).
+    case_time : float
+        Sum of the case times on the workers (s).
+    """
+
+    def __init__(self, executor, workers, total, skipped):
+        self.executor, self.workers, self.total, self.skipped = executor, workers, total, skipped
+        self.ran = self.failed = 0
+        self.wall = self.startup = self.case_time = 0.0
+        self.build_times = []
+        self.interrupted = False
+
+    def to_dict(self):
+        return {k: getattr(self, k) for k in ("executor", "workers", "total", "skipped", "ran",
+                                               "failed", "wall", "startup", "case_time",
+                                               "build_times", "interrupted")}
+
+    def __str__(self):
+        per = self.case_time / self.ran * 1e3 if self.ran else float("nan")
+        build = f", model build {max(self.build_times):.3g} s per worker" if self.build_times else ""
+        return (f"{self.ran} cases computed ({self.failed} failed), {self.skipped} finished before; "
+                f"{self.wall:.3g} s wall on {self.workers} worker(s) ({self.executor}), "
+                f"{per:.3g} ms per case on a worker, start-up {self.startup:.3g} s{build}")
+
+
+class Sweep:
+    """A design study: a problem, cases and a pipeline (see :mod:`aerotrim.studies.spec`).
+
+    Parameters
+    ----------
+    study : str, Path or dict, optional
+        A built-in study (``"studies/patil_sigma"`` or ``"patil_sigma"``), a path to a study
+        ``.toml`` file, or the study as a dict.
+    **fields
+        Top-level study entries set or replaced (``problem=``, ``pipeline=``, ``grid=``,
+        ``batch=``, ``continuation=``, step tables such as ``trim={...}``).
+    """
+
+    def __init__(self, study=None, **fields):
+        if study is None:
+            data = {"kind": "study", "name": fields.pop("name", "study")}
+        elif isinstance(study, dict):
+            data = dict(study)
+        else:
+            path = read_study(study)["_path"]
+            import tomllib
+            with open(path, "rb") as fh:
+                data = tomllib.load(fh)
+            data["_path"] = path
+        data.update(fields)
+        self.spec = study_from_dict(data)
+        self.name = self.spec["name"]
+        self.hash = study_hash(self.spec)
+        self.cases = expand_cases(self.spec)
+        self.batches = plan(self.spec, self.cases)
+        self._spec_json = json.dumps(self.spec)
+        self._checked = False
+
+    def check(self):
+        """Build the problem once here and resolve every input (errors name the field)."""
+        if not self._checked:
+            Context(self.spec)
+            self._checked = True
+        return self
+
+    def default_store(self):
+        """``./aerotrim-out/<name>.sqlite``."""
+        return Path("aerotrim-out") / f"{self.name}.sqlite"
+
+    def open_store(self, store=None, fresh=False):
+        """The study's :class:`Store` (``fresh``: delete an existing one first)."""
+        path = Path(store) if store is not None else self.default_store()
+        if fresh:
+            for suffix in ("", "-wal", "-shm"):
+                p = Path(str(path) + suffix)
+                if p.exists():
+                    p.unlink()
+        return Store(path, self.spec, self.hash)
+
+    def todo(self, store, retry_failed=False):
+        """The plan with the finished cases marked: ``(batches, n_todo)``; batches as tuples."""
+        done = store.finished(retry_failed)
+        out, n = [], 0
+        for b in self.batches:
+            entries = []
+            for idx, cid, inputs in b.cases:
+                st = done.get(cid)
+                todo = st is None
+                n += todo
+                state = st[1] if st is not None and st[0] == "ok" else None
+                entries.append((idx, cid, inputs, todo, state))
+            if any(e[3] for e in entries):
+                out.append((b.index, entries, b.warm))
+        return out, n
+
+    def run(self, store=None, workers=1, scheduler=None, dask=None, progress=None,
+            retry_failed=False, fresh=False, on_row=None, executor=None):
+        """Run the cases not yet in the store; return the :class:`StudyResults`.
+
+        Parameters
+        ----------
+        store : str or Path, optional
+            SQLite file (default :meth:`default_store`); rerunning resumes it.
+        workers : int
+            ``1``: in-process; ``N > 1``: a local process pool of N (or a Dask LocalCluster of N
+            with ``dask="local"``).
+        scheduler : str, optional
+            Address of a running Dask scheduler (``"tcp://10.0.0.5:8786"``): the only change
+            between a laptop and a cluster.
+        dask : {"local"}, optional
+            Start a Dask ``LocalCluster`` of ``workers`` processes for this run.
+        progress : bool, optional
+            A progress bar on stderr (tqdm: rate and ETA); default when stderr is a terminal.
+        retry_failed : bool
+            Run the failed cases again (new rows; the newest row of a case is its result).
+        fresh : bool
+            Delete the store first and start again.
+        on_row : callable, optional
+            Called with each committed row (tests, custom monitoring).
+        executor : object, optional
+            An executor of :mod:`aerotrim.studies.executors` to use (kept open), instead of one
+            made from ``workers`` / ``scheduler`` / ``dask``.
+
+        Raises
+        ------
+        KeyboardInterrupt
+            On Ctrl-C, after the committed rows are safe and the workers stopped.
+        """
+        self.check()
+        st = self.open_store(store, fresh)
+        batches, n_todo = self.todo(st, retry_failed)
+        own = executor is None
+        ex = make_executor(workers, scheduler, dask) if own else executor
+        stats = RunStats(ex.name, getattr(ex, "workers", 1), len(self.cases),
+                         len(self.cases) - n_todo)
+        if progress is None:
+            progress = sys.stderr.isatty()
+        bar = None
+        written = set()
+        t0 = time.perf_counter()
+
+        def row_done(row):
+            if row["case_id"] in written:
+                return
+            written.add(row["case_id"])
+            st.append(row)
+            stats.ran += 1
+            stats.failed += row["status"] != "ok"
+            stats.case_time += row.get("elapsed") or 0.0
+            if bar is not None:
+                bar.update(1)
+                if stats.failed:
+                    bar.set_postfix(failed=stats.failed, refresh=False)
+            if on_row is not None:
+                on_row(row)
+
+        def batch_done(res, rows_emitted=False):
+            if not rows_emitted:
+                for row in res["rows"]:
+                    row_done(row)
+            if res.get("build_time"):
+                stats.build_times.append(res["build_time"])
+
+        try:
+            if n_todo:
+                if progress:
+                    from tqdm import tqdm
+                    bar = tqdm(total=n_todo, unit="case", desc=self.name, file=sys.stderr,
+                               dynamic_ncols=True, mininterval=0.5, smoothing=0.1)
+                if own and hasattr(ex, "start"):
+                    ex.start()
+                stats.workers = getattr(ex, "workers", 1)
+                with interrupt_guard(), _one_blas_thread():
+                    ex.run(self._spec_json, batches, row_done, batch_done)
+                raise_if_interrupted()
+        except KeyboardInterrupt:
+            stats.interrupted = True
+            raise
+        finally:
+            stats.startup = getattr(ex, "startup_time", 0.0)
+            stats.wall = time.perf_counter() - t0
+            if bar is not None:
+                bar.close()
+            if own:
+                ex.close()
+            self.last_run = stats
+            st.close()
+        return self.results(st.path, stats)
+
+    def results(self, store=None, stats=None):
+        """The :class:`StudyResults` in a store (default :meth:`default_store`)."""
+        path = Path(store) if store is not None else self.default_store()
+        if not path.is_file():
+            raise InputError("store", str(path), "an existing study store (run the study first)")
+        with Store(path) as st:
+            rows = st.rows(arrays=True)
+        return StudyResults(self, rows, stats, path)
+
+
+def _fmt(v):
+    if v is None:
+        return "-"
+    if isinstance(v, str):
+        return v
+    return f"{v:.6g}"
+
+
+class StudyResults:
+    """The rows of a study store (the newest row of each case, in case order).
+
+    Attributes
+    ----------
+    rows : list of dict
+        ``inputs``, ``outputs``, ``arrays``, ``status``, ``message``, ``elapsed`` (s), ``worker``.
+    inputs : list of str
+        The study's input names.
+    stats : RunStats or None
+        Timing of the run that produced this (None when read back from a store).
+    """
+
+    def __init__(self, sweep, rows, stats=None, path=None):
+        self.sweep, self.rows, self.stats, self.path = sweep, rows, stats, path
+        self.inputs = list(sweep.cases[0]) if sweep.cases else []
+
+    def __len__(self):
+        return len(self.rows)
+
+    @property
+    def ok(self):
+        return [r for r in self.rows if r["status"] == "ok"]
+
+    @property
+    def failed(self):
+        return [r for r in self.rows if r["status"] != "ok"]
+
+    @property
+    def result_names(self):
+        names = {}
+        for r in self.rows:
+            for k in r["outputs"] or {}:
+                names.setdefault(k, None)
+        return list(names)
+
+    def column(self, name):
+        """Values of an input or result over the rows (None where a case has none)."""
+        out = []
+        for r in self.rows:
+            if name in r["inputs"]:
+                out.append(r["inputs"][name])
+            else:
+                out.append((r["outputs"] or {}).get(name))
+        return out
+
+    def value(self, name, **inputs):
+        """The result ``name`` of the case with these inputs (exact match)."""
+        for r in self.rows:
+            if all(r["inputs"].get(k) == v for k, v in inputs.items()):
+                return r["outputs"].get(name)
+        raise InputError("case", inputs, "the inputs of a case of the study")
+
+    def by_case(self):
+        """``{case_id: row}``."""
+        return {r["case_id"]: r for r in self.rows}
+
+    def summary(self, max_results=16):
+        """The end-of-run table: counts, timing, range of each result, failure reasons."""
+        n, ok = len(self.rows), len(self.ok)
+        total = len(self.sweep.cases)
+        lines = [f"study {self.sweep.name}: {total} cases, {ok} ok, {n - ok} failed"
+                 + (f", {total - n} not run" if n < total else "")
+                 + (f"; store {self.path}" if self.path else "")]
+        if self.stats is not None:
+            lines.append("  " + str(self.stats))
+        names = [k for k in self.result_names
+                 if any(isinstance((r["outputs"] or {}).get(k), float) for r in self.ok)]
+        if names:
+            w = max(12, max(len(k) for k in names[:max_results]))
+            lines.append(f"  {'result':<{w}s} {'min':>12s} {'max':>12s} {'mean':>12s}  at min")
+            for k in names[:max_results]:
+                vals = [(r["outputs"][k], r) for r in self.ok
+                        if isinstance((r["outputs"] or {}).get(k), float)]
+                v = np.array([x for x, _ in vals])
+                at = vals[int(np.argmin(v))][1]["inputs"]
+                where = ", ".join(f"{a}={_fmt(b)}" for a, b in at.items())
+                lines.append(f"  {k:<{w}s} {v.min():12.6g} {v.max():12.6g} {v.mean():12.6g}  {where}")
+            if len(names) > max_results:
+                lines.append(f"  ... and {len(names) - max_results} more results in the store")
+        reasons = collections.Counter(r["message"] for r in self.failed)
+        if reasons:
+            lines.append("  failures:")
+            for msg, c in reasons.most_common(5):
+                lines.append(f"  {c:5d}  {msg[:160]}")
+        return "\n".join(lines)
+
+    def __str__(self):
+        return self.summary()
+
+    def plot(self, y, x, by=None, path=None, contour=False):
+        """A result against one input (lines per value of ``by``) or two (``contour``).
+
+        Parameters
+        ----------
+        y : str
+            Result name (``"flutter_speed"``, ``"alpha"``, ``"phugoid_zeta"``).
+        x : str
+            Input on the horizontal axis.
+        by : str, optional
+            Second input: one line per value, or the vertical axis with ``contour=True``.
+        path : str or Path, optional
+            Write the figure (PNG, PDF, ...) there; returns the matplotlib Figure.
+        """
+        import matplotlib
+        if path is not None and matplotlib.get_backend().lower() not in ("agg", "pdf", "svg"):
+            try:
+                matplotlib.use("Agg")
+            except Exception:  # pragma: no cover
+                pass
+        import matplotlib.pyplot as plt
+        for name in (x, by):
+            if name is not None and name not in self.inputs:
+                raise InputError("plot input", name, f"one of the study inputs {self.inputs}")
+        if y not in self.result_names:
+            raise InputError("plot result", y, f"a result of the study ({', '.join(self.result_names[:20])})")
+        rows = [r for r in self.ok if isinstance(r["outputs"].get(y), float)]
+        fig, ax = plt.subplots(figsize=(6.4, 4.4))
+        if by is not None and contour:
+            xs = sorted({r["inputs"][x] for r in rows})
+            ys = sorted({r["inputs"][by] for r in rows})
+            Z = np.full((len(ys), len(xs)), np.nan)
+            for r in rows:
+                Z[ys.index(r["inputs"][by]), xs.index(r["inputs"][x])] = r["outputs"][y]
+            cs = ax.contourf(xs, ys, Z, levels=12)
+            fig.colorbar(cs, ax=ax, label=y)
+            ax.set_ylabel(by)
+        else:
+            groups = collections.OrderedDict()
+            for r in rows:
+                groups.setdefault(r["inputs"].get(by) if by else None, []).append(r)
+            for key, rs in groups.items():
+                rs = sorted(rs, key=lambda r: r["inputs"][x])
+                ax.plot([r["inputs"][x] for r in rs], [r["outputs"][y] for r in rs], "o-", ms=3,
+                        label=None if by is None else f"{by} = {_fmt(key)}")
+            if by is not None:
+                ax.legend(fontsize=8)
+            ax.set_ylabel(y)
+            failed = [r for r in self.failed if r["inputs"].get(x) is not None]
+            if failed:
+                ax.plot([r["inputs"][x] for r in failed], [np.nan] * len(failed))
+        ax.set_xlabel(x)
+        ax.set_title(f"{self.sweep.name}: {y}")
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        if path is not None:
+            from ..io.output import atomic_path
+            try:
+                with atomic_path(path) as tmp:
+                    fig.savefig(tmp)
+            except TypeError:
+                fig.savefig(path)
+            plt.close(fig)
+        return fig
+
+    def to_csv(self, path):
+        """Write inputs, status, message and scalar results as CSV (one line per case)."""
+        import csv
+        names = self.result_names
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(self.inputs + ["status", "message", "elapsed"] + names)
+            for r in self.rows:
+                w.writerow([r["inputs"].get(k) for k in self.inputs]
+                           + [r["status"], r["message"] or "", r["elapsed"]]
+                           + [_fmt((r["outputs"] or {}).get(k)) if (r["outputs"] or {}).get(k)
+                              is not None else "" for k in names])
+        return path
