@@ -53,6 +53,7 @@ _LAZY = {
     "Manoeuvre": "aerotrim.ocp",
     "Collocation": "aerotrim.ocp",
     "MultipleShooting": "aerotrim.ocp",
+    "Sweep": "aerotrim.studies",          # design studies (grids of cases, resumable store)
 }
 _SUBPACKAGES = {"aircraft", "aero", "structures", "aeroelastic", "rfa", "ase", "ocp", "beam",
                 "frames", "cli", "wind", "compose"}
