@@ -210,3 +210,11 @@ def test_strip_theory_entry_points_refuse_the_nastran_model(wing):
     import aerotrim as at
     with pytest.raises(InputError, match="tabulated QHH"):
         at.flutter(wing)
+
+
+@pytest.mark.parametrize("options", [{"lags": 4}, {"lags": 8}, {"lags": 6, "constraints": 0}])
+def test_default_table_preparation_is_robust_to_the_fit_options(wing, options):
+    fit, notes = wing.fit_table(**options)
+    res = wing.state_space(fit=fit)
+    assert res.flutter_mode == "mode4" and abs(res.flutter_speed / 394.0255 - 1) < 0.015
+    assert abs(res.flutter_frequency / (2 * np.pi * 3.1784) - 1) < 0.005
