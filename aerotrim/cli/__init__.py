@@ -77,7 +77,10 @@ class Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line (``aerotrim trim: error: ...``), status 2."""
 
     def __init__(self, *args, **kwargs):
+        import textwrap
         kwargs.setdefault("formatter_class", argparse.RawDescriptionHelpFormatter)
+        if kwargs.get("description") and "\n" not in kwargs["description"]:
+            kwargs["description"] = textwrap.fill(kwargs["description"], 90)
         super().__init__(*args, **kwargs)
 
     def error(self, message):
@@ -177,12 +180,19 @@ class _QuietStderr:
         self.stream = stream
         self.pending = ""
 
+    _PREFIX = "CasADi - "
+
     def write(self, text):
         self.pending += text
         *lines, self.pending = self.pending.split("\n")
         for line in lines:
-            if not (line.startswith("CasADi - ") and "WARNING" in line):
+            if not (line.startswith(self._PREFIX) and "WARNING" in line):
                 self.stream.write(line + "\n")
+        # a partial line that cannot be a CasADi warning (a progress line) is written at once
+        if self.pending and not (self.pending.startswith(self._PREFIX)
+                                 or self._PREFIX.startswith(self.pending)):
+            self.stream.write(self.pending)
+            self.pending = ""
         return len(text)
 
     def flush(self):
