@@ -302,10 +302,6 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
     U = _apply_held(U, u_fb, H[:model.nu])
     W = _apply_held(W, w_fb, H[model.nu:])
     PP = ca.vertcat(P, H)
-    if model.nw == 0:
-        xdot = model.dynamics(X, U, P)
-    else:
-        xdot = model.dynamics_w(X, U, W, P)
     held = np.zeros(model.nu + model.nw)
 
     def held_at(t, x):
@@ -328,6 +324,7 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
         opts = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 200000,
                 "max_step_size": max_step}
         if method == "cvodes":
+            xdot = model.dynamics(X, U, P) if model.nw == 0 else model.dynamics_w(X, U, W, P)
             dae = {"t": T, "x": X, "p": PP, "ode": xdot}
         else:
             Z = ca.MX.sym("z", model.nx)
@@ -403,7 +400,8 @@ def _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at):
     G = (model.residual_w((x1 - xa) / h, 0.5 * (xa + x1), ua, wa, pa) if model.nw
          else model.residual((x1 - xa) / h, 0.5 * (xa + x1), ua, pa))
     step = ca.rootfinder("midpoint", "newton", ca.Function("g", [x1, ca.vertcat(xa, ua, wa, pa)], [G]),
-                         {"abstol": 1e-12, "max_iter": 50})
+                         {"abstol": 1e-10, "abstolStep": 1e-14, "max_iter": 30,
+                          "error_on_fail": False})
     uw = ca.Function("uw_mid", [T, X, PP], [U, W])
     x = np.asarray(x0, float)
     t = times[0]
@@ -414,11 +412,10 @@ def _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at):
         tm = grid[k] + 0.5 * h
         hv = held_at(tm, x)
         u, w = (np.array(v).ravel() for v in uw(tm, x, np.concatenate([p, hv])))
-        try:
-            x = np.array(step(x, np.concatenate([x, u, w, p]))).ravel()
-        except RuntimeError as exc:
-            raise SolveError("simulation", f"mid-point Newton failure at t = {tm:g} s",
-                             [str(exc).splitlines()[0]]) from None
+        x = np.array(step(x, np.concatenate([x, u, w, p]))).ravel()
+        if not (np.all(np.isfinite(x)) and step.stats().get("success", True)):
+            raise SolveError("simulation", f"mid-point Newton not converged at t = {tm:g} s",
+                             [f"step {h:g} s; try a smaller dt"])
         states.append(x.copy())
     states = np.array(states)
     # output samples: linear interpolation of the step states onto the output grid
