@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
-import scipy.linalg
+import scipy            # scipy.linalg loads on first use (scipy imports submodules lazily)
 
 from .errors import InputError
 from .modes import modal_analysis

@@ -20,11 +20,18 @@ from ..errors import InputError
 from .divergence import divergence_speed as _divergence_speed
 from .pk import pk_flutter
 from .result import FlutterResult
-from .statespace import aeroelastic_model
 
 __all__ = ["flutter", "divergence", "pk_flutter", "aeroelastic_model", "FlutterResult", "METHODS"]
 
 METHODS = ("pk", "k", "state-space")
+
+
+def __getattr__(name):
+    # the time-domain model builder (CasADi, Peters, Jones) loads on first use: p-k needs none of it
+    if name == "aeroelastic_model":
+        from .statespace import aeroelastic_model
+        return aeroelastic_model
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _speeds(system, speeds):

@@ -12,7 +12,6 @@ method on the branch damping.
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 from scipy.linalg import eig, eigh
 from scipy.optimize import brentq
 
@@ -31,6 +30,7 @@ def gaf_interpolator(gaf):
 
     Outside the tabulated range k is clamped to the nearest tabulated value.
     """
+    from scipy.interpolate import CubicSpline
     cols = gaf.columns("structural") or list(range(gaf.Q.shape[2]))
     Q = gaf.Q[:, :, cols]
     if gaf.k.size < 2:

@@ -99,12 +99,18 @@ class FlutterResult:
         return "\n".join(lines)
 
     def plot(self, path=None):
-        """V-g and V-f diagrams; saved to ``path`` if given. Returns the matplotlib figure."""
-        import matplotlib
-        if path is not None:
-            matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-        fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 7))
+        """V-g and V-f diagrams; saved to ``path`` if given. Returns the matplotlib figure.
+
+        With a ``path`` the figure is drawn by the Agg canvas without pyplot (no GUI backend to
+        load, nothing left open); without one it is a pyplot figure, for ``plt.show()``.
+        """
+        if path is None:
+            import matplotlib.pyplot as plt
+            fig = plt.figure(figsize=(7, 7))
+        else:
+            from matplotlib.figure import Figure
+            fig = Figure(figsize=(7, 7))
+        ax1, ax2 = fig.subplots(2, 1, sharex=True)
         for j, name in enumerate(self.mode_names):
             ax1.plot(self.speeds, self.damping[:, j], label=name)
             ax2.plot(self.speeds, self.frequency[:, j], label=name)
