@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .common import add_force, atomic_path, check_directory, count, finite_float, out_file, speeds_triple
+from .common import (add_force, atomic_path, check_directory, finite_float, out_file, small_count,
+                     speeds_triple)
 
 __all__ = ["register", "flutter_command", "analyse"]
 
@@ -46,11 +47,11 @@ def register(subparsers):
                         "state-space: eigenvalues of the time-domain model")
     p.add_argument("--speeds", nargs=3, type=finite_float, metavar=("START", "STOP", "COUNT"),
                    help="airspeed sweep in m/s, COUNT points (default: the problem's 'speeds')")
-    p.add_argument("--inflow", type=count, default=None, metavar="N",
+    p.add_argument("--inflow", type=small_count, default=None, metavar="N",
                    help="Peters inflow states (default 6; only with Peters aerodynamics)")
     p.add_argument("--rfa", choices=["roger", "ms"], default=None,
                    help="with --method state-space: rational-function (Roger / minimum-state) model")
-    p.add_argument("--lags", type=count, default=None, metavar="N",
+    p.add_argument("--lags", type=small_count, default=None, metavar="N",
                    help="with --rfa: RFA lag terms (default 4)")
     p.add_argument("--nonlinear", action="store_true",
                    help="geometrically nonlinear beam flutter about the static equilibrium "
@@ -181,6 +182,8 @@ def analyse(args):
     out = check_directory(args.out or "aerotrim-out", "--out", (f"{stem}_vg.png",),
                           getattr(args, "force", False))
     system = load(args.problem)
+    if getattr(system, "speeds", None) is None:
+        raise InputError(f"{system.name}.speeds", None, "[start, stop, count] in the problem file")
     modal = system.modal
     print(f"{system.name}: natural modes (in vacuo)")
     print("  mode             rad/s        Hz")

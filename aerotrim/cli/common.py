@@ -11,7 +11,7 @@ import re
 from ..errors import InputError
 from ..io.output import atomic_path, check_destination, check_directory
 
-__all__ = ["clean_noise", "NOISE", "finite_float", "positive_float", "nonnegative_float", "count", "speeds_triple",
+__all__ = ["clean_noise", "NOISE", "finite_float", "positive_float", "nonnegative_float", "count", "small_count", "speeds_triple",
            "refuse_unused", "add_force", "out_file", "atomic_path", "check_directory",
            "MAX_COUNT"]
 
@@ -83,15 +83,20 @@ def nonnegative_float(text):
     return v
 
 
-def count(text):
-    """argparse type: an integer from 1 to :data:`MAX_COUNT` (``4`` or ``4.0``)."""
+def count(text, largest=MAX_COUNT):
+    """argparse type: an integer from 1 to ``largest`` (``4`` or ``4.0``)."""
     try:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if not (math.isfinite(v) and v.is_integer() and 1 <= v <= MAX_COUNT):
-        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer from 1 to {MAX_COUNT}")
+    if not (math.isfinite(v) and v.is_integer() and 1 <= v <= largest):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected an integer from 1 to {largest}")
     return int(v)
+
+
+def small_count(text):
+    """argparse type: an integer from 1 to 100 (lag terms, inflow states)."""
+    return count(text, 100)
 
 
 def speeds_triple(values, field="--speeds"):

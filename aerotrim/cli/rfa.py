@@ -6,7 +6,7 @@ import math
 from pathlib import Path
 
 from ..errors import InputError
-from .common import add_force, atomic_path, count, nonnegative_float, out_file, positive_float
+from .common import add_force, atomic_path, nonnegative_float, out_file, positive_float, small_count
 
 __all__ = ["register", "rfa_command"]
 
@@ -34,7 +34,7 @@ def register(subparsers):
     p.add_argument("--method", choices=["roger", "ms"], default="ms",
                    help="roger: one lag state per root and column; ms: minimum-state (Karpel), "
                         "states = lags (default ms)")
-    p.add_argument("--lags", type=count, default=None, metavar="N",
+    p.add_argument("--lags", type=small_count, default=None, metavar="N",
                    help="number of lag roots (default 4; not with --roots)")
     p.add_argument("--roots", default=None, metavar="R1,R2,...",
                    help="lag roots in reduced-frequency units (comma separated; sign made negative)")

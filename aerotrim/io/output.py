@@ -22,8 +22,17 @@ def _writable_dir(d, field, value):
         raise InputError(field, str(value), f"a path whose folder {str(d)!r} is a folder (it is a file)")
     if not d.is_dir():
         raise InputError(field, str(value), f"a path in an existing folder ({str(d)!r} does not exist)")
-    if not os.access(d, os.W_OK | os.X_OK):
+    if not os.access(d, os.W_OK | os.X_OK) or not _can_create(d):
         raise InputError(field, str(value), f"a path in a writable folder ({str(d)!r} is read-only)")
+
+
+def _can_create(d):
+    """Whether a file can really be created in folder ``d`` (read-only mounts, /proc, ...)."""
+    try:
+        with tempfile.TemporaryFile(dir=d):
+            return True
+    except OSError:
+        return False
 
 
 def check_destination(path, field, force=False, suffixes=None):
@@ -66,7 +75,7 @@ def check_directory(path, field, files=(), force=False):
         ancestor = ancestor.parent
     if not ancestor.is_dir():
         raise InputError(field, str(path), f"a folder ({str(ancestor)!r} is a file)")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
+    if not os.access(ancestor, os.W_OK | os.X_OK) or not _can_create(ancestor):
         raise InputError(field, str(path), f"a writable folder ({str(ancestor)!r} is read-only)")
     existing = [f for f in files if (d / f).exists()]
     if existing and not force:
@@ -88,7 +97,10 @@ def atomic_path(path):
     os.close(fd)
     os.unlink(tmp)  # the writer creates it
     try:
-        yield tmp
+        try:
+            yield tmp
+        except OSError as exc:
+            raise InputError(str(path), None, f"a writable destination ({exc.strerror or exc})") from None
         if not os.path.exists(tmp):
             raise InputError(str(path), None, "a file written by the command (nothing was written)")
         os.replace(tmp, p)
