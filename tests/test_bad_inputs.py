@@ -83,6 +83,8 @@ PROBLEM_CASES = {
                            "e = -0.1"),
     "r2 below x_theta^2": ("typical_section_hp", "r2 = 0.24", "r2 = 0.005", "flutter", "r2"),
     "beam inf stiffness": ("patil_hale_wing_nonlinear", "GJ = 1.0e4", "GJ = inf", "static", "GJ"),
+    "[member] for [[member]]": ("patil_hale_wing_nonlinear", "[[member]]", "[member]", "static",
+                                "write [[member]]"),
     # counts that would exhaust memory
     "huge n_elements": ("goland_wing", "n_elements = 20", "n_elements = 10000000", "flutter", "n_elements"),
     "huge speeds count in the file": ("goland_wing", "speeds = [50.0, 250.0, 201]",
@@ -350,6 +352,13 @@ def test_read_only_folder_is_refused(capsys, tmp_path):
         one_line_error(*run(capsys, "linearize", "navion", "--out", ro / "m.npz")[::2], "read-only")
     finally:
         ro.chmod(0o700)
+
+
+def test_unwritable_folder_is_refused_before_computing(capsys, tmp_path, monkeypatch):
+    import aerotrim.io.output as output
+    monkeypatch.setattr(output, "_can_create", lambda d: False)     # as a read-only mount would
+    one_line_error(*run(capsys, "linearize", "navion", "--out", tmp_path / "m.npz")[::2], "read-only")
+    one_line_error(*run(capsys, "analyse", "navion", "--out", tmp_path / "new")[::2], "read-only")
 
 
 def test_interrupted_write_leaves_no_partial_file(tmp_path):

@@ -123,6 +123,8 @@ def check_table(table, schema, where):
             sub_where = f"{where}[{key}]" if where.endswith(": ") else f"{where}.{key}"
             check_table(value, spec, sub_where)
         elif isinstance(spec, list):
+            if isinstance(value, dict):
+                raise InputError(field, f"[{key}]", f"an array of tables: write [[{key}]] (double brackets)")
             if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
                 raise InputError(field, value, f"an array of tables [[{key}]]")
             for i, item in enumerate(value):
