@@ -511,7 +511,10 @@ def trim(model, condition=None, *, fix=None, free=None, constraints=None, guess=
     Raises
     ------
     TrimError
-        With Ipopt's status, the active bounds and the largest residuals.
+        With Ipopt's status, the active bounds, the largest residuals and, when Newton was tried,
+        why its root was not taken (status ``"Newton_Failed"`` with ``method="newton"``).
+    InputError
+        For unknown names, fixed values outside their bounds or a bad ``guess`` / ``method``.
     """
     tp = TrimProblem(model, condition, parameters)
     for k, v in (fix or {}).items():
