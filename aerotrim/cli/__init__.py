@@ -27,7 +27,7 @@ from ..errors import (AerotrimError, InputError, SolveError, clear_interrupt, in
                       note_interrupt)
 
 #: sub-command modules, each with ``register(subparsers)``
-COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static", "sweep"]
+COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static", "sweep", "ase"]
 
 #: problem kind -> "module:function(problem_name, args)" run by ``aerotrim analyse``
 ANALYSE = {
@@ -205,6 +205,14 @@ class _QuietStderr:
         return getattr(self.stream, name)
 
 
+def _run_command(args):
+    """Run the command, showing each legal-but-odd-input warning once per run."""
+    from ..errors import InputWarning
+    with warnings.catch_warnings():
+        warnings.simplefilter("default", InputWarning)
+        return args.func(args)
+
+
 def _interrupted():
     print("aerotrim: interrupted (Ctrl-C)", file=sys.stderr)
     return 130
@@ -229,7 +237,7 @@ def main(argv=None):
     if not os.environ.get("AEROTRIM_DEBUG"):
         sys.stderr = _QuietStderr(old_stderr)
     try:
-        rc = args.func(args)
+        rc = _run_command(args)
         if interrupt_requested():  # a solver swallowed the Ctrl-C
             return _interrupted()
     except KeyboardInterrupt:
