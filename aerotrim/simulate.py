@@ -344,24 +344,33 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
                 raise SolveError("simulation", f"{method} failure", [str(exc).splitlines()[0]]) from None
             xs = [x0] + list(np.array(r["xf"]).T)
         else:
+            # one integrator over an output interval, its start time a parameter (built once)
+            t0, tl = ca.MX.sym("t0"), ca.MX.sym("tau")
+            keys = [k for k in ("ode", "alg") if k in dae]
+            local = ca.Function("local", [T, X, dae.get("z", ca.MX(0, 1)), PP], [dae[k] for k in keys])
+            vals = local(t0 + tl, X, dae.get("z", ca.MX(0, 1)), PP)
+            vals = [vals] if len(keys) == 1 else vals
+            dae_k = {"t": tl, "x": X, "p": ca.vertcat(PP, t0), **dict(zip(keys, vals))}
+            if "z" in dae:
+                dae_k["z"] = dae["z"]
+            integ = ca.integrator("sim", method, dae_k, 0.0, [float(times[1] - times[0])], opts)
             for k in range(points - 1):
-                integ = ca.integrator("sim", method, dae, float(times[k]), [float(times[k + 1])], opts)
                 h = held_at(0.5 * (times[k] + times[k + 1]), x)
                 try:
-                    r = integ(x0=x, p=np.concatenate([p, h]))
+                    r = integ(x0=x, p=np.concatenate([p, h, [times[k]]]))
                 except RuntimeError as exc:
                     raise SolveError("simulation", f"{method} failure at t = {times[k]:g} s",
                                      [str(exc).splitlines()[0]]) from None
                 x = np.array(r["xf"]).ravel()
                 xs.append(x)
     Xs = np.array(xs)
-    Us, Ws, Ys = [], [], []
+    H_all = np.array([held_at(t, x) if (u_fb or w_fb) else held for t, x in zip(times, Xs)])
+    PPs = np.hstack([np.tile(p, (points, 1)), H_all.reshape(points, -1)]).T
+    Us, Ws = (np.array(v).T for v in uw.map(points)(times[None, :], Xs.T, PPs))
     hfun = model.outputs if model.nw == 0 else model.outputs_w
-    for k, (t, x) in enumerate(zip(times, Xs)):
-        h = held_at(t, x) if (u_fb or w_fb) else held
-        u, w = (np.array(v).ravel() for v in uw(t, x, np.concatenate([p, h])))
-        y = hfun(x, u, p) if model.nw == 0 else hfun(x, u, w, p)
-        Us.append(u), Ws.append(w), Ys.append(np.array(y).ravel())
+    hmap = hfun.map(points)
+    P_all = np.tile(p[:, None], (1, points))
+    Ys = np.array(hmap(Xs.T, Us.T, P_all) if model.nw == 0 else hmap(Xs.T, Us.T, Ws.T, P_all)).T
     res = SimulationResult(model, times, Xs, np.array(Us).reshape(points, model.nu),
                            np.array(Ws).reshape(points, model.nw),
                            np.array(Ys).reshape(points, model.ny), p, method, notes)

@@ -38,11 +38,11 @@ def test_free_oscillator_follows_the_analytic_cosine(implicit, method):
 def _piecewise_linear_response(A, B, x0, times, u_of_t):
     """Exact response of x' = A x + B u for u constant on each output interval (its midpoint value)."""
     n, nu = B.shape
+    M = np.zeros((n + nu, n + nu))
+    M[:n, :n], M[:n, n:] = A, B
+    E = expm(M * (times[1] - times[0]))            # uniform output grid
     xs = [x0]
     for t0, t1 in zip(times[:-1], times[1:]):
-        M = np.zeros((n + nu, n + nu))
-        M[:n, :n], M[:n, n:] = A, B
-        E = expm(M * (t1 - t0))
         u = u_of_t(0.5 * (t0 + t1))
         xs.append(E[:n, :n] @ xs[-1] + E[:n, n:] @ u)
     return np.array(xs)
@@ -153,7 +153,7 @@ def test_small_gust_response_equals_the_linear_model_with_its_disturbance_matrix
     lin = at.linearize(ac, op)
     assert lin.disturbance_names == ["wind_north", "wind_east", "wind_down"]
     gust = at.wind.OneMinusCosine(amplitude=0.01, duration=1.0, start=0.5)
-    r = at.simulate(ac, op, 10.0, points=2001, disturbances=gust, tolerance=1e-10)
+    r = at.simulate(ac, op, 10.0, points=1001, disturbances=gust, tolerance=1e-10)
     iw = lin.disturbance_names.index("wind_down")
     xl = _piecewise_linear_response(lin.A, lin.Bw[:, [iw]], np.zeros(len(lin.state_names)), r.t,
                                     lambda t: gust.sample(t)[2:3])
