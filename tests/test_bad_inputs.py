@@ -428,6 +428,14 @@ def test_sigint_mid_flutter_sweep_exits_130_with_one_line():
     assert err.strip().splitlines() == ["aerotrim: interrupted (Ctrl-C)"], err
 
 
+def test_sigint_mid_static_solve_exits_130_with_one_line():
+    rc, err = _interrupt_mid_solve("aerotrim.beam.aeroelastic", "static_aeroelastic",
+                                   ["static", "patil_hale_wing_nonlinear", "--speed", "1000",
+                                    "--root-angle", "0.05"], 1.0)
+    assert rc == 130, err
+    assert err.strip().splitlines() == ["aerotrim: interrupted (Ctrl-C)"], err
+
+
 # ---------------------------------------------------------------------- a CLI a newcomer can read
 def test_version_and_problems(capsys):
     import aerotrim as at
