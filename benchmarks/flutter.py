@@ -36,17 +36,25 @@ def main():
         fresh["w"].aero_matrices
     ss_cold = lambda: at.flutter(fresh["w"], method="state-space", aero="peters", speeds=SPEEDS)
     ss()                                     # warm the caches and CasADi's map
-    t_pk, t_ss, t_cold = [], [], []
+
+    def pk_one_thread():                     # p-k as is, but with BLAS limited to one thread
+        with ss_mod._blas_threads(1):
+            return pk()
+    t_pk, t_pk1, t_ss, t_cold = [], [], [], []
     for _ in range(ROUNDS):                  # interleaved rounds: same load for every method
         t, r_pk = median_time(pk, repeats=3)
         t_pk.append(t)
+        t, _ = median_time(pk_one_thread, repeats=3)
+        t_pk1.append(t)
         t, r_ss = median_time(ss, repeats=5)
         t_ss.append(t)
         t, _ = median_time(ss_cold, repeats=3, setup=new_wing)
         t_cold.append(t)
-    t_pk, t_ss, t_cold = (statistics.median(x) for x in (t_pk, t_ss, t_cold))
+    t_pk, t_pk1, t_ss, t_cold = (statistics.median(x) for x in (t_pk, t_pk1, t_ss, t_cold))
     print(f"  p-k (Theodorsen)              {t_pk:8.3f} s   V_F = {r_pk.flutter_speed:.6f} m/s "
           f"({r_pk.flutter_mode})")
+    print(f"  p-k, BLAS limited to 1 thread {t_pk1:8.3f} s   (the ratio uses the faster p-k)")
+    t_pk = min(t_pk, t_pk1)
     print(f"  state-space (Peters N=6) warm {t_ss:8.3f} s   V_F = {r_ss.flutter_speed:.6f} m/s "
           f"({r_ss.flutter_mode})")
     print(f"  state-space, cold (build)     {t_cold:8.3f} s")

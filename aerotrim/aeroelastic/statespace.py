@@ -24,6 +24,8 @@ are then followed by eigenvalue continuation (shapes only where that is ambiguou
 
 from __future__ import annotations
 
+import threading
+
 import casadi as ca
 import numpy as np
 from scipy.linalg import eigh
@@ -134,6 +136,7 @@ class StateSpaceSweep:
                                                            ca.SX(0, 1)])
         self._pattern = [np.array(X.sparsity().get_triplet()) for X in (E, A)]
         self._maps = {}
+        self._lock = threading.Lock()
         self._iv, self._ir = model.parameter_index("speed"), model.parameter_index("density")
 
     @property
@@ -153,6 +156,8 @@ class StateSpaceSweep:
         """
         N = P.shape[1]
         if N not in self._maps:
+            if len(self._maps) >= 8:        # a few sweep sizes in use at most: drop the oldest
+                self._maps.pop(next(iter(self._maps)))
             f = self._nz.map(N)
             buf, run = f.buffer()
             arg = np.zeros((N, self.model.npar))
@@ -162,9 +167,10 @@ class StateSpaceSweep:
                 buf.set_res(i, memoryview(r))
             self._maps[N] = (f, buf, run, arg, res)
         _, _, run, arg, res = self._maps[N]
-        arg[:] = P.T            # column-major (npar, N) is row-major (N, npar)
-        run()
-        return [r.copy() for r in res]
+        with self._lock:        # the buffers are shared: one evaluation at a time
+            arg[:] = P.T        # column-major (npar, N) is row-major (N, npar)
+            run()
+            return [r.copy() for r in res]
 
     def matrices_many(self, speeds, density):
         """``(E, A)`` stacks (n_V, nx, nx) at airspeeds ``speeds`` (m/s): one mapped CasADi call."""
