@@ -25,7 +25,6 @@ over each output interval (zero-order hold, noted in the result).
 from __future__ import annotations
 
 import math
-import warnings
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -33,7 +32,7 @@ import numpy as np
 
 from .errors import InputError, SolveError
 
-__all__ = ["simulate", "SimulationResult", "state_feedback"]
+__all__ = ["simulate", "SimulationResult", "state_feedback", "PiecewiseSimulator"]
 
 
 @dataclass
@@ -119,6 +118,54 @@ class SimulationResult:
     def __repr__(self):
         return (f"SimulationResult({self.model.name!r}: {len(self.t)} samples to "
                 f"t = {self.t[-1]:g} s, {self.method})")
+
+
+class PiecewiseSimulator:
+    """CVODES integration of ``zdot = f(z, v, p)`` with ``v`` constant over each interval.
+
+    Parameters
+    ----------
+    f : casadi.Function
+        ``(z, v, p) -> zdot`` (SX or MX).
+    points : int
+        Output points per interval (equally spaced, the interval end included).
+    tolerance : float
+        Relative and absolute tolerance.
+    """
+
+    def __init__(self, f, points=1, tolerance=1e-10):
+        nz, nv, np_ = (f.size1_in(i) for i in range(3))
+        z = ca.MX.sym("z", nz)
+        prm = ca.MX.sym("prm", nv + np_ + 1)
+        v, p, h = prm[:nv], prm[nv:nv + np_], prm[nv + np_]
+        dae = {"x": z, "p": prm, "ode": h * f(z, v, p)}
+        grid = list(np.linspace(0.0, 1.0, points + 1)[1:])
+        opts = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 100000}
+        self.points = points
+        self.F = ca.integrator("verify", "cvodes", dae, 0.0, grid, opts)
+
+    def run(self, z0, V, p, times):
+        """States at ``times`` (N + 1 nodes) and ``points`` per interval.
+
+        Returns
+        -------
+        t : ndarray (N points + 1,)
+        Z : ndarray (nz, N points + 1)
+        """
+        z = np.asarray(z0, float).ravel()
+        ts, Zs = [times[0]], [z]
+        for k in range(V.shape[1]):
+            h = times[k + 1] - times[k]
+            try:
+                r = self.F(x0=z, p=np.concatenate([V[:, k], p, [h]]))
+            except RuntimeError as exc:
+                raise SolveError("verification simulation", "CVODES failure",
+                                 [f"interval {k}: {exc}"]) from None
+            Zk = np.array(r["xf"]).reshape(len(z), -1)
+            ts += list(times[k] + h * np.linspace(0, 1, self.points + 1)[1:])
+            Zs += list(Zk.T)
+            z = Zk[:, -1]
+        return np.array(ts), np.array(Zs).T
 
 
 def state_feedback(K, op, states=None, controls=None):
@@ -413,8 +460,6 @@ def _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at):
                           "error_on_fail": False})
     uw = ca.Function("uw_mid", [T, X, PP], [U, W])
     x = np.asarray(x0, float)
-    t = times[0]
-    out, k_out = [x.copy()], 1
     grid = times[0] + h * np.arange(n_steps + 1)
     states = [x.copy()]
     for k in range(n_steps):
