@@ -2,7 +2,11 @@
 
 A filter turns unit white noise ``w`` into the vertical gust velocity ``w_g`` (m/s) with
 ``Phi_wg(omega) = |H(i omega)|^2`` the ONE-SIDED power spectral density per rad/s
-(``integral_0^inf Phi d omega = sigma^2``) when ``w`` has unit one-sided PSD (Lyapunov intensity pi).
+(``integral_0^inf Phi d omega = sigma^2``) when ``w`` has unit one-sided PSD per rad/s, i.e.
+``E[w(t) w(t + tau)] = pi delta(tau)`` (Lyapunov intensity pi). This convention is stated as
+:attr:`GustFilter.NOISE_PSD` and attached to the state spaces built here and by
+:class:`~aerotrim.ase.ASEModel` (``sys.noise_psd``), so :func:`aerotrim.rms` uses the right
+intensity without being told.
 
 * Dryden (MIL-F-8785C): ``Phi(omega) = sigma^2 L/(pi V) (1 + 3 (L omega/V)^2) / (1 + (L omega/V)^2)^2``,
   ``H(s) = sigma sqrt(L/(pi V)) (1 + sqrt(3) tau s) / (1 + tau s)^2``, ``tau = L / V``. Exact.
@@ -63,6 +67,9 @@ class GustFilter:
     sigma: float = 1.0
     rolloff: float | None = None
 
+    #: the PSD convention of the unit white noise ``gust_noise`` that drives the filter
+    NOISE_PSD = "one-sided per rad/s"
+
     _POLY = {"dryden": ((1.0, np.sqrt(3.0)), (1.0, 2.0, 1.0)),
              "von_karman": ((1.0, 2.7478, 0.3398), (1.0, 2.9958, 1.9754, 0.1539))}
 
@@ -87,6 +94,19 @@ class GustFilter:
             den = [den[0]] + [den[i] + c * den[i - 1] for i in range(1, len(den))] + [c * den[-1]]
         gain = self.sigma * (self.scale / (np.pi * speed)) ** 0.5
         return _ccf(num, den, tau, gain)
+
+    def statespace(self, speed):
+        """The filter alone as a python-control ``StateSpace`` (input ``gust_noise``, output
+        ``gust_velocity`` in m/s) at airspeed ``speed`` (m/s); ``sys.noise_psd`` states the noise
+        convention (:attr:`NOISE_PSD`, unit level)."""
+        import control
+        A, B, C = (np.array(m, float) for m in self.matrices(float(speed)))
+        sys = control.ss(A, B.reshape(-1, 1), C.reshape(1, -1), np.zeros((1, 1)),
+                         inputs=["gust_noise"], outputs=["gust_velocity"],
+                         states=[f"gust{i + 1}" for i in range(self.order)], name=f"{self.kind}_filter")
+        sys.noise_psd = {"gust_noise": self.NOISE_PSD}
+        sys.output_units = {"gust_velocity": "m/s"}
+        return sys
 
     def psd(self, omega, speed):
         """Analytic one-sided PSD ``Phi_wg(omega)`` ((m/s)^2 per rad/s) of the turbulence model."""

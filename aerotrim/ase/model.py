@@ -85,6 +85,13 @@ class ASEModel:
         self.gust = gust
         self.sensors = list(sensors)
         self.loads = list(loads)
+        hist = getattr(fit, "history", None) or {}
+        if self.g and hist.get("gust_weights") == "acceleration" and (
+                self.loads or any(s.kind != "acceleration" for s in self.sensors)):
+            from ..errors import warn_input
+            warn_input("ASE model: the fit's gust weights are Karpel's Eq. 37 acceleration weights "
+                       "(k^2 factor), but the model has displacement/velocity sensors or section loads; "
+                       "fit with gust_output='displacement' for those outputs")
         for s in self.sensors:
             if len(s.row) != n:
                 raise InputError(f"sensor {s.name} row", len(s.row), f"{n} modal values")
@@ -275,8 +282,24 @@ class ASEModel:
             inputs = ["none"]
         else:
             inputs = self.input_names
-        return control.ss(A, B, C, D, states=self.state_names, inputs=inputs,
-                          outputs=self.output_names, name="ase")
+        sys = control.ss(A, B, C, D, states=self.state_names, inputs=inputs,
+                         outputs=self.output_names, name="ase")
+        if self.g:
+            sys.noise_psd = {"gust_noise": self.gust.NOISE_PSD}
+        sys.output_units = self.output_units
+        return sys
+
+    @property
+    def output_units(self):
+        """``{output name: unit}`` (sensors and loads by their ``unit``, actuators rad, gust m/s)."""
+        units = {s.name: s.unit for s in self.sensors}
+        units.update({ld.name: ld.unit for ld in self.loads})
+        units.update({f"{a.name}_delta": "rad" for a in self.actuators})
+        if self.g:
+            units["gust_velocity"] = "m/s"
+        for name in self.output_names:
+            units.setdefault(name, "")
+        return units
 
     def sensitivity(self, speed, density, wrt="speed", **params):
         """Exact derivatives ``(dA, dB, dC, dD)`` with respect to ``"speed"``, ``"density"`` or a

@@ -80,5 +80,9 @@ def residualise(sys, modes, method="static"):
         Cr = C1 + Cs @ F0 + P @ Ar
         Dr = D + Cs @ Gs + P @ Br
     names = [sys.state_labels[i] for i in x1]
-    return control.ss(Ar, Br, Cr, Dr, states=names, inputs=list(sys.input_labels),
-                      outputs=list(sys.output_labels), name=f"{sys.name}_{method}")
+    red = control.ss(Ar, Br, Cr, Dr, states=names, inputs=list(sys.input_labels),
+                     outputs=list(sys.output_labels), name=f"{sys.name}_{method}")
+    for attr in ("noise_psd", "output_units"):                # conventions carried over
+        if hasattr(sys, attr):
+            setattr(red, attr, dict(getattr(sys, attr)))
+    return red

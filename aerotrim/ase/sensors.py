@@ -23,16 +23,22 @@ class Sensor:
     row : array (n_modes,)
         Modal values at the sensor (m or rad per unit modal amplitude, sign of the mode shapes).
     kind : {"displacement", "velocity", "acceleration"}
+    unit : str, optional
+        Unit of the output (default ``m``, ``m/s`` or ``m/s^2`` by kind; ``rad`` for a rotation row).
     """
 
     name: str
     row: tuple
     kind: str = "displacement"
+    unit: str | None = None
 
     def __post_init__(self):
         if self.kind not in _KINDS:
             raise InputError(f"sensor {self.name} kind", self.kind, f"one of {_KINDS}")
         object.__setattr__(self, "row", tuple(np.asarray(self.row, float).ravel()))
+        if self.unit is None:
+            object.__setattr__(self, "unit", {"displacement": "m", "velocity": "m/s",
+                                              "acceleration": "m/s^2"}[self.kind])
 
     @classmethod
     def at(cls, name, modal, y, x=0.0, kind="displacement"):
@@ -71,12 +77,22 @@ class SectionLoad:
     aero : RationalFit, optional
         For ``"sof"``: one-row rational fit of the integrated aerodynamic load ``Q_L`` sharing the
         model fit's ``R`` and ``E`` (:meth:`aerotrim.rfa.RationalFit.loads_fit`).
+    unit : str, optional
+        Unit of the load (``N`` for a shear force, ``N m`` for a moment; default ``"N or N m"``).
     """
 
     name: str
     mass_row: tuple
     method: str = "md"
     aero: object = field(default=None, compare=False)
+    unit: str | None = None
+
+    @classmethod
+    def beam(cls, name, wing, y, load="bending", method="md", aero=None):
+        """A section load of a straight beam wing at span station ``y`` (m), mass row by
+        :func:`beam_load_mass`, unit ``N`` (shear) or ``N m`` (bending, torsion)."""
+        return cls(name, beam_load_mass(wing, y, load), method, aero,
+                   "N" if load == "shear" else "N m")
 
     def __post_init__(self):
         if self.method not in ("md", "sof"):
@@ -84,6 +100,8 @@ class SectionLoad:
         if self.method == "sof" and self.aero is None:
             raise InputError(f"load {self.name} aero", None, "a loads RationalFit for 'sof'")
         object.__setattr__(self, "mass_row", tuple(np.asarray(self.mass_row, float).ravel()))
+        if self.unit is None:
+            object.__setattr__(self, "unit", "N or N m")
 
 
 def load_mass(mass, load_mode, shapes):

@@ -153,6 +153,22 @@ class RationalFit:
         return err / np.maximum(peak, 1e-6 * peak.max())
 
     @property
+    def static_errors(self):
+        """Error at k = 0 of every column: ``max_i |Q~_ij(0) - Q_ij(0)| / max_i |Q_ij(0)|``.
+
+        The static force of a column (a control deflection, a gust angle) sets static aeroelastic
+        responses and quasi-static gust loads. Array ``(n_cols,)``; ``None`` if k = 0 is not
+        tabulated. Columns whose static force is below 1e-12 of the largest are measured against
+        the largest.
+        """
+        self._require_data()
+        if self.k[0] != 0.0:
+            return None
+        err = np.abs(self.evaluate([0.0])[0] - self.Q[0]).max(axis=0)
+        peak = np.abs(self.Q[0]).max(axis=0)
+        return err / np.maximum(peak, max(1e-12 * peak.max(), 1e-300))
+
+    @property
     def max_term_error(self):
         """The largest per-term error (see :attr:`term_errors`)."""
         return float(self.term_errors.max())
@@ -168,16 +184,19 @@ class RationalFit:
         return rn, cn, float(self.k[l])
 
     # ------------------------------------------------------------------ loads (Eq. 40)
-    def loads_fit(self, load_gaf, weights=None):
+    def loads_fit(self, load_gaf, weights=None, constraints=None):
         """Rational approximation of integrated load GAFs ``Q_L`` sharing this fit's ``R`` and ``E``.
 
         One ``E -> D`` least-squares step (seed 004, after Eq. 40) gives loads-related ``A0, A1, A2, D``
         without adding states. ``load_gaf`` has the same columns and k as this fit's data and one
-        row per section load. Returns a :class:`RationalFit` with this ``R`` and ``E``.
+        row per section load. ``constraints`` as for :func:`aerotrim.rfa.minimum_state` (default:
+        ``Q~(0) = Q(0)`` on every column if control or gust columns are present). Returns a :class:`RationalFit` with this
+        ``R`` and ``E``.
         """
         from .lsq import Problem, solve_left
-        from .minimum_state import free_terms
-        prob = Problem(load_gaf.k, load_gaf.Q, weights, constraints=0, free=free_terms(load_gaf))
+        from .minimum_state import free_terms, resolve_constraints
+        prob = Problem(load_gaf.k, load_gaf.Q, weights, constraints=resolve_constraints(load_gaf, constraints),
+                       free=free_terms(load_gaf))
         D, A = solve_left(prob, self.E, self.R)
         return RationalFit(A[0], A[1], A[2], D, self.E, self.R, method=self.method + "-loads",
                            semichord=self.semichord, mach=self.mach, partitions=dict(self.partitions),
@@ -206,6 +225,10 @@ class RationalFit:
             d["relative_error"] = self.relative_error
             d["max_term_error"] = self.max_term_error
             d["max_term_location"] = list(self.max_term_location)
+            se = self.static_errors
+            if se is not None:
+                names = self.col_names or [f"col{j + 1}" for j in range(se.size)]
+                d["static_errors"] = {str(n): float(e) for n, e in zip(names, se)}
         for key in ("weighted_error_start", "weighted_error_optimised", "iterations", "fit_time"):
             if key in self.history:
                 d[key] = self.history[key]
@@ -220,6 +243,11 @@ class RationalFit:
             lines.append(f"  relative error ||Q~-Q||/||Q||  {self.relative_error:.3e}")
             lines.append(f"  largest term error            {self.max_term_error:.3e} "
                          f"(term {rn}/{cn} at k = {kk:.3g})")
+            se = self.static_errors
+            if se is not None:
+                names = self.col_names or [f"col{j + 1}" for j in range(se.size)]
+                lines.append("  error at k = 0 per column     " + ", ".join(
+                    f"{n} {e:.1e}" for n, e in zip(names, se)))
         if "weighted_error_start" in self.history and "weighted_error_optimised" in self.history:
             lines.append(f"  root optimisation: weighted error {self.history['weighted_error_start']:.4e}"
                          f" -> {self.history['weighted_error_optimised']:.4e}")

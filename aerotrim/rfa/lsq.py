@@ -50,9 +50,10 @@ class Problem:
     Q : complex array (n_k, n_r, n_c)
     weights : array (n_k, n_r, n_c) or None
         ``W_ijl`` of Eq. 31 (``None``: all ones).
-    constraints : int
+    constraints : int or sequence of int
         Number of exact constraints (0-3): 1 -> ``Q~(0) = Q(0)`` (needs k = 0 tabulated),
-        2 -> also ``Im Q~(ik_f) = Im Q(ik_f)``, 3 -> also the real part at ``k_f``.
+        2 -> also ``Im Q~(ik_f) = Im Q(ik_f)``, 3 -> also the real part at ``k_f``. One number for
+        all columns, or one per column (e.g. ``Q~(0) = Q(0)`` for the gust column only).
     constraint_k : float or None
         ``k_f``, a tabulated reduced frequency (default: the median nonzero tabulated k).
     free : bool array (n_r, n_c, 3) or None
@@ -66,8 +67,16 @@ class Problem:
         W = np.ones(self.Q.shape) if weights is None else np.asarray(weights, float)
         if W.shape != self.Q.shape or np.any(W < 0) or not np.all(np.isfinite(W)):
             raise InputError("RFA weights", W.shape, f"non-negative finite array {self.Q.shape}")
-        if constraints not in (0, 1, 2, 3):
-            raise InputError("RFA constraints", constraints, "0, 1, 2 or 3")
+        per_col = np.atleast_1d(np.asarray(constraints, dtype=object))
+        if per_col.size == 1:
+            per_col = np.repeat(per_col, n_c)
+        if per_col.size != n_c or not all(isinstance(c, (int, np.integer)) and not isinstance(c, bool)
+                                          and c in (0, 1, 2, 3) for c in per_col):
+            raise InputError("RFA constraints", constraints, f"0, 1, 2 or 3 (or {n_c} such numbers, one "
+                                                             "per column)")
+        per_col = per_col.astype(int)
+        self.constraints = per_col
+        constraints = int(per_col.max()) if n_c else 0
         free = np.ones((n_r, n_c, 3), bool) if free is None else np.asarray(free, bool)
         self.free = free
         rows = []
@@ -106,19 +115,20 @@ class Problem:
         cache = {}
         for i in range(n_r):
             for j in range(n_c):
-                m = tuple(free[i, j])
+                nj = int(per_col[j])                                  # active: the first nj rows
+                m = (tuple(free[i, j]), nj)
                 if m not in cache:
-                    idx = np.flatnonzero(m)
-                    Cm = Ca[:, idx]
-                    if self.n_c and np.linalg.matrix_rank(Cm) < self.n_c:
-                        raise InputError("RFA constraints", constraints,
+                    idx = np.flatnonzero(m[0])
+                    Cm = Ca[:nj, idx]
+                    if nj and np.linalg.matrix_rank(Cm) < nj:
+                        raise InputError("RFA constraints", nj,
                                          f"at most as many constraints as free A terms ({len(idx)})")
                     Pm = np.zeros((3, self.n_c))
                     Nm = np.zeros((3, 3))
-                    if self.n_c:
-                        Pm[idx] = np.linalg.pinv(Cm)
+                    if nj:
+                        Pm[np.ix_(idx, range(nj))] = np.linalg.pinv(Cm)
                         _, s, vt = np.linalg.svd(Cm)
-                        null = vt[self.n_c:].T
+                        null = vt[nj:].T
                     else:
                         null = np.eye(len(idx))
                     Nm[idx, :null.shape[1]] = null
@@ -138,6 +148,7 @@ class Problem:
         """The transposed problem (rows and columns swapped) for the ``D`` step."""
         t = object.__new__(Problem)
         t.k, t.rows, t.n_c, t.phi = self.k, self.rows, self.n_c, self.phi
+        t.constraints = self.constraints
         t.Q = np.swapaxes(self.Q, 1, 2)
         for name in ("Qr", "Wr", "P", "N", "phiP", "Bpinv", "Pi", "y", "y_perp", "free"):
             setattr(t, name, np.swapaxes(getattr(self, name), 0, 1))

@@ -23,14 +23,24 @@ from .weighting import weights as make_weights
 __all__ = ["minimum_state", "default_roots", "free_terms"]
 
 
-def default_roots(k, n):
+def default_roots(k, n, gust=False):
     """Lag roots spread over the tabulated range: ``r_m = -1.7 k_max (m / (n + 1))^2``.
 
     The rule of Tiffany & Adams (NASA TP-2776) for Roger-type lags, used as the starting roots.
+    With ``gust=True`` (a gust column is fitted): geometric from R.T. Jones' smallest lag root of
+    C(k), 0.0455 (REFERENCES.md section 1), to ``k_max / 2`` (n = 1: Jones' Sears root 0.13). Gust
+    responses to Dryden or von Karman turbulence are mostly quasi-static (on the Goland wing at 65 %
+    of the flutter speed, 90 % of the variance lies below k = 0.01), and Sears' and Theodorsen's
+    functions vary most at k ~ 0.05-0.3, which the quadratic rule leaves without a root when
+    ``k_max`` is large (measured there: RMS tip deflection +1.1 % with it, -0.05 % with these).
     """
     kmax = float(np.max(k))
     if not kmax > 0:
         raise InputError("GAF k", list(np.ravel(k)), "at least one nonzero reduced frequency")
+    if gust:
+        if n == 1:
+            return np.array([-0.13])
+        return -np.geomspace(0.0455, max(0.5 * kmax, 0.3), n)
     return -1.7 * kmax * (np.arange(1, n + 1) / (n + 1.0)) ** 2
 
 
@@ -61,6 +71,35 @@ def free_terms(gaf, gust_a2=False):
         for j in gaf.columns("gust"):
             free[:, j, 2] = False
     return free
+
+
+def default_constraints(gaf):
+    """Per-column constraint counts of the default fit.
+
+    Structural columns only (flutter fits): none. When control or gust columns are fitted:
+    ``Q~(0) = Q(0)`` on every column. The static force of a control deflection or a gust angle and
+    the static aeroelastic stiffness ``K - q Q_hh(0)`` together set static aeroelastic responses
+    and the quasi-static part of gust loads, which dominates them (most Dryden energy lies at low
+    k). Measured on the Goland wing at 65 % of the flutter speed, 4 lags, default k: unconstrained,
+    the RMS tip deflection and root bending come out 26 % low; with the gust column alone
+    constrained 2-3 % low (the structural columns' static misfit); all constrained within 1 %.
+    Needs ``k = 0`` tabulated first; without it the columns stay unconstrained (with a warning).
+    """
+    n_c = gaf.Q.shape[2]
+    cols = (list(gaf.columns("control")) + list(gaf.columns("gust"))) if hasattr(gaf, "columns") else []
+    if not cols:
+        return [0] * n_c
+    if float(gaf.k[0]) != 0.0:
+        from ..errors import warn_input
+        warn_input("RFA: k = 0 is not tabulated first, so the static forces of the control/gust "
+                   "columns cannot be kept exact (tabulate k = 0)")
+        return [0] * n_c
+    return [1] * n_c
+
+
+def resolve_constraints(gaf, constraints):
+    """``constraints`` as given, or :func:`default_constraints` when ``None``."""
+    return default_constraints(gaf) if constraints is None else constraints
 
 
 def _check_roots(roots, lags):
@@ -99,7 +138,7 @@ def alternate(prob, roots, D, max_iter=200, tol=1e-10):
     return D, E, err2, it
 
 
-def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, weighting="none",
+def minimum_state(gaf, lags=4, roots=None, constraints=None, constraint_k=None, weighting="none",
                   optimise_roots=False, max_iter=200, tol=1e-10, gust_a2=False, root_optimiser="vp",
                   **weight_kw):
     """Minimum-state fit of a tabulated GAF.
@@ -112,10 +151,15 @@ def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, wei
         Number of lag roots = number of aerodynamic states ``n_a`` (ignored if ``roots`` is given).
     roots : sequence of float, optional
         Starting lag roots (reduced-frequency units; signs are made negative). Default
-        :func:`default_roots`.
-    constraints : int
+        :func:`default_roots` (its low-starting geometric set when a gust column is fitted).
+    constraints : int, sequence of int, or None
         0-3 exact constraints: 1 -> ``Q~(0) = Q(0)`` (static aeroelastic results kept exact),
-        2 -> also ``Im Q~(ik_f) = Im Q(ik_f)``, 3 -> also ``Re Q~(ik_f) = Re Q(ik_f)``.
+        2 -> also ``Im Q~(ik_f) = Im Q(ik_f)``, 3 -> also ``Re Q~(ik_f) = Re Q(ik_f)``; one number
+        for all columns or one per column. Default ``None``: ``Q~(0) = Q(0)`` on every column
+        when control or gust columns are fitted, none for structural columns alone
+        (:func:`default_constraints`), so static aeroelastic responses, static control forces
+        and the quasi-static gust loads are exact. ``fit.static_errors`` reports the k = 0 error
+        of every column.
     constraint_k : float, optional
         ``k_f`` for constraints 2 and 3 (a tabulated k; default the median nonzero one).
     weighting : {"none", "normalised", "physical"} or array
@@ -145,10 +189,12 @@ def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, wei
     if root_optimiser not in ("vp", "lm"):
         raise InputError("root_optimiser", root_optimiser, "'vp' or 'lm'")
     r = _check_roots(roots, lags)
-    starts = [r] if r is not None else [default_roots(gaf.k, lags)]
+    has_gust = bool(gaf.columns("gust")) if hasattr(gaf, "columns") else False
+    starts = [r] if r is not None else [default_roots(gaf.k, lags, gust=has_gust)]
     if r is None and optimise_roots:
         starts += candidate_roots(gaf.k, lags)
     W = make_weights(gaf, weighting, **weight_kw)
+    constraints = resolve_constraints(gaf, constraints)
     prob = Problem(gaf.k, gaf.Q, W, constraints, constraint_k, free_terms(gaf, gust_a2))
     n_r = gaf.Q.shape[1]
     best = None
@@ -162,7 +208,9 @@ def minimum_state(gaf, lags=4, roots=None, constraints=0, constraint_k=None, wei
     r = best[0]
     D, E, err2, it = alternate(prob, r, best[1][0], max_iter, tol) if len(starts) > 1 else best[1]
     history = {"iterations": it, "weighted_error_start": float(np.sqrt(err2)),
-               "roots_start": r.tolist()}
+               "roots_start": r.tolist(), "constraints": prob.constraints.tolist()}
+    if isinstance(weighting, str) and weighting == "physical" and weight_kw.get("gust_sensor") is not None:
+        history["gust_weights"] = weight_kw.get("gust_output", "acceleration")
     if optimise_roots:
         t1 = time.perf_counter()
         if root_optimiser == "vp":

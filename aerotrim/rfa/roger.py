@@ -14,13 +14,13 @@ import numpy as np
 
 from .fit import RationalFit
 from .lsq import Problem, solve_left
-from .minimum_state import _check_roots, _data, default_roots, free_terms
+from .minimum_state import _check_roots, _data, default_roots, free_terms, resolve_constraints
 from .weighting import weights as make_weights
 
 __all__ = ["roger"]
 
 
-def roger(gaf, lags=4, roots=None, constraints=0, constraint_k=None, weighting="none",
+def roger(gaf, lags=4, roots=None, constraints=None, constraint_k=None, weighting="none",
           gust_a2=False, **weight_kw):
     """Roger fit of a tabulated GAF.
 
@@ -33,7 +33,8 @@ def roger(gaf, lags=4, roots=None, constraints=0, constraint_k=None, weighting="
         Lag roots (reduced-frequency units, made negative); default
         :func:`aerotrim.rfa.minimum_state.default_roots`.
     constraints, constraint_k, weighting, gust_a2, **weight_kw
-        As for :func:`aerotrim.rfa.minimum_state`.
+        As for :func:`aerotrim.rfa.minimum_state` (default ``constraints=None``: ``Q~(0) = Q(0)``
+        on every column when control or gust columns are fitted).
 
     Returns
     -------
@@ -43,10 +44,11 @@ def roger(gaf, lags=4, roots=None, constraints=0, constraint_k=None, weighting="
     t0 = time.perf_counter()
     gaf = _data(gaf)
     r = _check_roots(roots, lags)
-    gam = default_roots(gaf.k, lags) if r is None else r
+    gam = default_roots(gaf.k, lags, gust=bool(hasattr(gaf, "columns") and gaf.columns("gust"))) if r is None else r
     n_c = gaf.Q.shape[2]
     W = make_weights(gaf, weighting, **weight_kw)
-    prob = Problem(gaf.k, gaf.Q, W, constraints, constraint_k, free_terms(gaf, gust_a2))
+    prob = Problem(gaf.k, gaf.Q, W, resolve_constraints(gaf, constraints), constraint_k,
+                   free_terms(gaf, gust_a2))
     R = np.repeat(gam, n_c)
     E = np.tile(np.eye(n_c), (gam.size, 1))
     D, A = solve_left(prob, E, R)
@@ -57,4 +59,5 @@ def roger(gaf, lags=4, roots=None, constraints=0, constraint_k=None, weighting="
                       col_names=list(getattr(gaf, "col_names", [])))
     fit.history["fit_time"] = time.perf_counter() - t0
     fit.history["lags"] = gam.tolist()
+    fit.history["constraints"] = prob.constraints.tolist()
     return fit

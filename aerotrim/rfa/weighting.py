@@ -6,7 +6,12 @@ open-loop system is stable:
 
 * structural terms: ``W_hh,l = q_d |C_s(ik_l)^-1|^T`` (effect on ``ln det C_s``),
 * control terms: ``W_hc,l = q_d |T phi_sh C_s(ik_l)^-1|^T`` (Nyquist return signal, ``T = I``),
-* gust terms: ``W_hg,l = (k_l^2 q_d V / b^2) |phi_zh C_s(ik_l)^-1|^T sqrt(Phi_w(k_l))``,
+* gust terms: ``W_hg,l = (k_l^2 q_d V / b^2) |phi_zh C_s(ik_l)^-1|^T sqrt(Phi_w(k_l))``: the effect
+  on the ACCELERATION response ``-omega^2 phi_zh xi`` at a point (``omega^2 = k^2 V^2 / b^2``, hence
+  the ``k^2`` factor) to Dryden turbulence. It leaves the low-k gust data almost unweighted, so it
+  suits acceleration outputs only; for displacement or load outputs (whose gust response is mostly
+  quasi-static) use ``gust_output="displacement"``: ``W_hg,l = (q_d / V) |phi C_s^-1|^T
+  sqrt(Phi_w)`` with ``phi`` a displacement row or a mode-displacement load row ``M_Lh M^-1 K``,
 
 with ``C_s(s) = M s^2 + B s + K - q_d Q(ik)`` at ``s = i k V / b`` (aerotrim's sign of Q: forces on
 the right-hand side). Extreme weight variations are moderated (seed 004) by extra modal damping in
@@ -39,7 +44,7 @@ def _structure_matrices(structure):
 
 
 def physical(gaf, structure, speed, density, damping=0.02, floor=1e-2, control_sensors=None,
-             gust_sensor=None, gust_scale=762.0):
+             gust_sensor=None, gust_scale=762.0, gust_output="acceleration"):
     """Physical weights (see module docstring).
 
     Parameters
@@ -58,9 +63,21 @@ def physical(gaf, structure, speed, density, damping=0.02, floor=1e-2, control_s
         for control columns.
     gust_sensor : array (n_modes,) or None
         ``phi_zh``, modal displacements at the response point for gust weights (default: normalised).
+        With ``gust_output="displacement"`` also a load row (``M_Lh M^-1 K`` for a mode-displacement
+        section load).
     gust_scale : float
         Dryden scale length L (m) of ``Phi_w`` in Eq. 37.
+    gust_output : {"acceleration", "displacement"}
+        What the gust weights target: ``"acceleration"`` is Karpel's Eq. 37 (the ``k^2`` factor,
+        accelerations at ``gust_sensor``); ``"displacement"`` drops ``omega^2`` (displacements or
+        loads), weighting the quasi-static gust force that dominates those responses. The
+        acceleration form used for displacement or load outputs gets the static gust force
+        badly wrong unless the column is constrained (``Q~(0) = Q(0)``, the default); an
+        :class:`~aerotrim.ase.ASEModel` built from such a fit with displacement sensors or loads
+        warns.
     """
+    if gust_output not in ("acceleration", "displacement"):
+        raise InputError("gust_output", gust_output, "'acceleration' (Eq. 37) or 'displacement'")
     M, B, K = _structure_matrices(structure)
     h = gaf.columns("structural")
     n = len(h)
@@ -109,8 +126,11 @@ def physical(gaf, structure, speed, density, damping=0.02, floor=1e-2, control_s
             L = float(gust_scale)
             x = gaf.k * speed / b * L / speed
             psd = L / (np.pi * speed) * (1 + 3 * x ** 2) / (1 + x ** 2) ** 2
-            Wg = np.array([(k ** 2 * qd * speed / b ** 2) * np.abs(phi @ Ci) * np.sqrt(p)
-                           for k, Ci, p in zip(gaf.k, Cinv, psd)])
+            if gust_output == "acceleration":                # Eq. 37: omega^2 q / V = k^2 q V / b^2
+                fac = gaf.k ** 2 * qd * speed / b ** 2
+            else:
+                fac = np.full(gaf.k.size, qd / speed)
+            Wg = np.array([f * np.abs(phi @ Ci) * np.sqrt(p) for f, Ci, p in zip(fac, Cinv, psd)])
             Wg = np.maximum(Wg, floor * Wg.max())
             W[:, :, g] = Wg[:, :, None]
     return W
