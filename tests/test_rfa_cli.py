@@ -66,12 +66,12 @@ def test_nastran_qhh_blocks_side_by_side_and_stacked():
         qhh_blocks(wide, 4)
 
 
-def test_nastran_reader_names_the_missing_optional_dependency(tmp_path):
-    # pyNastran is optional; without it the reader must say so clearly
-    try:
-        import pyNastran  # noqa: F401
-    except ModuleNotFoundError:
-        with pytest.raises(InputError, match="pyNastran"):
-            read_qhh(tmp_path / "qhh.op4", [0.0, 0.1], 1.0)
-    else:
-        pytest.skip("pyNastran installed; the reader is exercised by its own files")
+def test_nastran_reader_names_the_missing_optional_dependency(tmp_path, monkeypatch):
+    # pyNastran is optional; without it the reader must say so clearly (simulated by hiding it,
+    # so the test runs whether or not the extra is installed)
+    import sys
+    for mod in [m for m in sys.modules if m == "pyNastran" or m.startswith("pyNastran.")]:
+        monkeypatch.delitem(sys.modules, mod)
+    monkeypatch.setitem(sys.modules, "pyNastran", None)
+    with pytest.raises(InputError, match="pyNastran"):
+        read_qhh(tmp_path / "qhh.op4", [0.0, 0.1], 1.0)
