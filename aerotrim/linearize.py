@@ -17,6 +17,7 @@ import numpy as np
 import scipy            # scipy.linalg loads on first use (scipy imports submodules lazily)
 
 from .errors import InputError
+from .results import Record
 from .modes import modal_analysis
 
 __all__ = ["Linearization", "linearize", "jacobians"]
@@ -47,7 +48,7 @@ def jacobians(model):
     return model._cache["jacobians"]
 
 
-class Linearization:
+class Linearization(Record):
     """A linear model ``dx' = A dx + B du``, ``dy = C dx + D du`` about an operating point.
 
     Attributes
@@ -63,6 +64,8 @@ class Linearization:
     op : TrimResult
         The operating point.
     """
+
+    record_kind = "linearization"
 
     def __init__(self, model, op, A, B, C, D, Bp, Dp, state_names, eliminated, Bw=None, Dw=None):
         self.model, self.op = model, op
@@ -126,9 +129,10 @@ class Linearization:
 
     def to_dict(self):
         ev = self.eigenvalues
-        return {"state_names": self.state_names, "input_names": self.input_names,
-                "output_names": self.output_names, "A": self.A, "B": self.B, "C": self.C,
-                "D": self.D, "eigenvalues": [[e.real, e.imag] for e in ev],
+        return {"model": self.model.name, "state_names": self.state_names,
+                "input_names": self.input_names, "output_names": self.output_names,
+                "disturbance_names": self.disturbance_names, "A": self.A, "B": self.B,
+                "C": self.C, "D": self.D, "Bw": self.Bw, "Dw": self.Dw, "eigenvalues": [[e.real, e.imag] for e in ev],
                 "modes": [{k: m.to_dict()[k] for k in ("name", "eigenvalue", "natural_frequency",
                                                          "damping_ratio")} for m in self.modes]}
 

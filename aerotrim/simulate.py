@@ -31,12 +31,13 @@ import casadi as ca
 import numpy as np
 
 from .errors import InputError, SolveError
+from .results import Record
 
 __all__ = ["simulate", "SimulationResult", "state_feedback", "PiecewiseSimulator"]
 
 
 @dataclass
-class SimulationResult:
+class SimulationResult(Record):
     """A simulated time history with named signals.
 
     Attributes
@@ -60,6 +61,7 @@ class SimulationResult:
     p: np.ndarray
     method: str = "cvodes"
     notes: list = field(default_factory=list)
+    record_kind = "simulation"
 
     def __getitem__(self, name):
         """Time history (n_t,) of any state, control, disturbance or output by name."""
@@ -84,7 +86,7 @@ class SimulationResult:
 
     def to_dict(self):
         """``{"t": [...], signal: [...], ...}`` of plain lists (JSON-serialisable)."""
-        out = {"kind": "simulation", "model": self.model.name, "method": self.method,
+        out = {"model": self.model.name, "method": self.method,
                "notes": list(self.notes), "t": self.t.tolist()}
         out.update({n: self[n].tolist() for n in self.names})
         return out
