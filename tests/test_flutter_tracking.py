@@ -89,3 +89,14 @@ def test_the_sweep_is_built_once_per_system_and_rebuilt_for_a_new_modal_model():
 def test_unknown_tracking_is_an_input_error(systems):
     with pytest.raises(at.InputError, match="tracking"):
         at.flutter(systems["typical_section_hp"], method="state-space", aero="peters", tracking="x")
+
+
+def test_qz_path_for_a_singular_descriptor_matrix_gives_the_same_sweep(systems, monkeypatch):
+    hp = systems["typical_section_hp"]
+    ref = ss.statespace_sweep(hp, "peters", (0.5, 3.0, 26))
+    monkeypatch.setattr(ss.StateSpaceSweep, "COND_MAX", 0.0)     # treat every E as singular
+    assert ss.sweep_for(hp, "peters", 6).standard_form(*ss.sweep_for(hp, "peters", 6)
+                                                       .matrices_many([1.0, 2.0], 1.0)) is None
+    qz = ss.statespace_sweep(hp, "peters", (0.5, 3.0, 26))
+    assert np.allclose(qz["roots"], ref["roots"], rtol=0, atol=1e-9 * abs(ref["roots"]).max())
+    assert qz["flutter_speed"] == pytest.approx(ref["flutter_speed"], rel=1e-9)
