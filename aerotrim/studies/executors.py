@@ -52,8 +52,8 @@ class Sequential:
     def __init__(self):
         self.startup_time = 0.0
 
-    def run(self, spec_json, batches, on_row, on_batch):
-        for b in batches:
+    def run(self, spec_json, batches, on_row, on_batch, functions=None):
+        for b in batches:                      # same process: the parent's Functions are cached
             res = run_batch(spec_json, b, emit=on_row)
             on_batch(res, rows_emitted=True)
 
@@ -115,16 +115,31 @@ class ProcessPool:
             except Exception:  # pragma: no cover
                 pass
 
-    def run(self, spec_json, batches, on_row, on_batch):
+    def run(self, spec_json, batches, on_row, on_batch, functions=None):
         if self.pool is None:
             self.start()
+        path = None
+        if functions:
+            # shipped once per worker: a pickle file the workers read on their first batch
+            import pickle
+            import tempfile
+            fd, path = tempfile.mkstemp(prefix="aerotrim-functions-", suffix=".pkl")
+            with os.fdopen(fd, "wb") as fh:
+                pickle.dump(functions, fh)
+        try:
+            self._run(spec_json, batches, on_batch, path)
+        finally:
+            if path is not None:
+                os.unlink(path)
+
+    def _run(self, spec_json, batches, on_batch, path):
         tries = {}
         queue = list(batches)
         pending = {}
         try:
             while queue or pending:
                 for b in queue:
-                    pending[self.pool.submit(run_batch, spec_json, b)] = b
+                    pending[self.pool.submit(run_batch, spec_json, b, None, path)] = b
                 queue = []
                 done, _ = cf.wait(list(pending), timeout=0.25, return_when=cf.FIRST_COMPLETED)
                 broken = False
@@ -191,7 +206,7 @@ class Dask:
         t0 = time.perf_counter()
         if self.local:
             self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.ERROR)
+                                        dashboard_address=None, silence_logs=logging.CRITICAL)
             self.client = Client(self.cluster)
         else:
             try:
@@ -203,13 +218,16 @@ class Dask:
         self.client.run(_limit_threads_remote)
         self.startup_time += time.perf_counter() - t0
 
-    def run(self, spec_json, batches, on_row, on_batch):
+    def run(self, spec_json, batches, on_row, on_batch, functions=None):
         from distributed import as_completed
         if self.client is None:
             self.start()
         futs = {}
+        # the serialised Functions go to every worker once; tasks refer to them by key
+        shipped = self.client.scatter(functions, broadcast=True, hash=False) if functions else None
         for b in batches:
-            f = self.client.submit(run_batch, spec_json, b, pure=False, priority=-b[0])
+            f = self.client.submit(run_batch, spec_json, b, None, shipped, pure=False,
+                                   priority=-b[0])
             futs[f] = b
         try:
             for f in as_completed(list(futs)):

@@ -5,7 +5,10 @@ process: it takes the study (a JSON string, a few kB) and one batch of the plan,
 row per case. A worker keeps a :class:`Context` per study (module global :data:`_CONTEXTS`): the
 problem's model is built on the worker's first batch, and the CasADi Functions that trim,
 linearisation and flutter build on first use are cached on that model (``model._cache``), so
-every later case on the worker only evaluates them. Inputs that are model parameters or flight
+every later case on the worker only evaluates them. The expensive ones (the exact Jacobians of a
+linearisation, the residual and outputs of a trim) are built once by the parent and shipped
+serialised with CasADi's ``Function.serialize()`` (:func:`ship_functions`): a worker deserialises
+them into its model instead of differentiating the model again. Inputs that are model parameters or flight
 conditions never rebuild anything; problem-file fields (``EI``, ``mass.mass``) build the model
 of that case (a different model), kept in a small LRU cache so that a chain along another input
 reuses it.
@@ -13,7 +16,8 @@ reuses it.
 A case's row: ``inputs``, ``outputs`` (named scalars, SI units), ``arrays`` (optional named
 arrays), ``state`` (what the next case of the chain warm-starts from: the trim point or the
 equilibrium strains), ``status`` (``"ok"`` or ``"failed"``), ``message`` (the failure reason, one
-line), ``elapsed`` (s, wall time of the case on the worker) and ``worker`` (host:pid).
+line), ``elapsed`` (s, wall time of the case on the worker), ``cpu`` (s, its CPU time; not
+stored) and ``worker`` (host:pid).
 """
 
 from __future__ import annotations
@@ -32,12 +36,19 @@ import numpy as np
 from ..errors import InputError, UnknownNameError, interrupt_requested
 from .spec import (CONDITION_FIELDS, EQUILIBRIUM_FIELDS, _ALL_CONDITION_FIELDS, study_hash)
 
-__all__ = ["Context", "run_batch", "context_for", "classify_inputs", "MODEL_CACHE"]
+__all__ = ["Context", "run_batch", "context_for", "classify_inputs", "ship_functions",
+           "MODEL_CACHE"]
 
 #: models kept per worker and study (problem-file overrides: one model per distinct set)
 MODEL_CACHE = 8
 _CONTEXTS = collections.OrderedDict()     # study hash -> Context (this process)
-_WORKER = f"{socket.gethostname()}:{os.getpid()}"
+_HOST = socket.gethostname()
+
+
+def _worker():
+    """``host:pid`` of this process (at call time: forked workers share the module)."""
+    return f"{_HOST}:{os.getpid()}"
+
 _THREADS_LIMITED = {"done": False}
 
 
@@ -162,6 +173,7 @@ class Context:
         base = self.model(self._field_overrides({}))
         self.ways = classify_inputs(spec, base, self.data, names)
         self.build_time = time.perf_counter() - t0
+        self.shipped = 0
 
     def _field_overrides(self, field_values):
         """Top-level ``load`` overrides for the study's and a case's problem-file fields."""
@@ -214,18 +226,76 @@ def _first_case(spec):
     return expand_cases(spec)[0]
 
 
-def context_for(spec_json):
-    """The :class:`Context` of a study in this process (built on first use); ``(ctx, built)``."""
+def context_for(spec_json, functions=None):
+    """The :class:`Context` of a study in this process (built on first use); ``(ctx, built)``.
+
+    ``functions``: the serialised CasADi Functions of the study's base model from
+    :func:`ship_functions` (a dict, or the path of a pickle of it); on the first use they are
+    deserialised into the model's cache instead of being built here.
+    """
     spec = json.loads(spec_json) if isinstance(spec_json, str) else spec_json
     key = study_hash(spec) + spec.get("_path", "")
     ctx = _CONTEXTS.get(key)
     if ctx is not None:
         return ctx, False
     ctx = Context(spec)
+    if functions is not None:
+        t0 = time.perf_counter()
+        ctx.shipped = _install_functions(ctx, functions)
+        ctx.build_time += time.perf_counter() - t0
     _CONTEXTS[key] = ctx
     while len(_CONTEXTS) > 4:
         _CONTEXTS.popitem(last=False)
     return ctx, True
+
+
+def ship_functions(spec_json):
+    """Build the CasADi Functions of the study's base model once, here, and serialise them.
+
+    Returns ``{cache key: serialized Function}`` (CasADi's own ``Function.serialize()``) of every
+    Function the pipeline uses from the model's cache -- the residual, outputs and invariants for
+    a trim, the exact Jacobians for a linearisation -- or None when the model caches none (wing
+    models of the flutter pipelines build numpy matrices). A worker deserialises them into its own
+    model of the same problem (:func:`context_for`), so the symbolic differentiation runs once per
+    study, not once per worker.
+    """
+    import casadi as ca
+    ctx, _ = context_for(spec_json)
+    model = ctx.model(ctx._field_overrides({}))
+    cache = getattr(model, "_cache", None)
+    if not isinstance(cache, dict):
+        return None
+    pipe = ctx.spec["pipeline"]
+    if "trim" in pipe or "linearize" in pipe:
+        for name in ("residual", "outputs_implicit", "invariants"):
+            try:
+                getattr(model, name)
+            except Exception:  # noqa: BLE001 - not every model has every Function
+                pass
+    if "linearize" in pipe:
+        from ..linearize import jacobians
+        jacobians(model)
+    blobs = {k: f.serialize() for k, f in cache.items() if isinstance(f, ca.Function)}
+    return blobs or None
+
+
+def _install_functions(ctx, functions):
+    """Deserialise shipped Functions into this worker's base model cache; their number."""
+    import casadi as ca
+    if isinstance(functions, str):
+        import pickle
+        with open(functions, "rb") as fh:
+            functions = pickle.load(fh)
+    model = ctx.model(ctx._field_overrides({}))
+    cache = getattr(model, "_cache", None)
+    if not isinstance(cache, dict) or not functions:
+        return 0
+    n = 0
+    for key, blob in functions.items():
+        if key not in cache:
+            cache[key] = ca.Function.deserialize(blob)
+            n += 1
+    return n
 
 
 # ---------------------------------------------------------------------- steps
@@ -464,7 +534,7 @@ def run_case(ctx, inputs, warm):
     caught and returned as ``status = "failed"`` with its one-line message; outputs computed
     before it are kept. ``KeyboardInterrupt`` and ``MemoryError`` propagate.
     """
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     out, arrays, state, memo = {}, {}, None, {}
     status, message = "ok", None
     try:
@@ -490,11 +560,13 @@ def run_case(ctx, inputs, warm):
     want = ctx.spec.get("arrays")
     arrays = {k: v for k, v in arrays.items() if want is not None and k in want}
     return {"outputs": out, "arrays": arrays or None, "status": status, "message": message,
-            "elapsed": time.perf_counter() - t0, "worker": _WORKER}, state
+            "elapsed": time.perf_counter() - t0, "cpu": time.process_time() - c0,
+            "worker": _worker()}, state
 
 
-def run_batch(spec_json, batch, emit=None):
-    """Run one batch of the plan; return ``{"rows": [...], "build_time": s, "worker": ...}``.
+def run_batch(spec_json, batch, emit=None, functions=None):
+    """Run one batch of the plan; return ``{"rows", "build_time", "worker", "batch_time"}``
+    (times in s: the model build if this batch built it, the whole batch on the worker).
 
     Parameters
     ----------
@@ -507,9 +579,13 @@ def run_batch(spec_json, batch, emit=None):
     emit : callable, optional
         Called with each row as soon as its case finishes (the in-process executor writes it to
         the store at once).
+    functions : dict or str, optional
+        Serialised Functions of the base model (:func:`ship_functions`), used when this batch
+        builds the worker's context.
     """
+    t0 = time.perf_counter()
     _limit_threads()
-    ctx, built = context_for(spec_json)
+    ctx, built = context_for(spec_json, functions)
     index, entries, warm_chain = batch
     rows, warm = [], None
     for idx, cid, inputs, todo, stored in entries:
@@ -524,4 +600,5 @@ def run_batch(spec_json, batch, emit=None):
         rows.append(row)
         if emit is not None:
             emit(row)
-    return {"rows": rows, "build_time": ctx.build_time if built else 0.0, "worker": _WORKER}
+    return {"rows": rows, "build_time": ctx.build_time if built else 0.0, "worker": _worker(),
+            "batch_time": time.perf_counter() - t0, "installed": ctx.shipped if built else 0}

@@ -140,7 +140,7 @@ def read_study(name):
 
 def study_from_dict(data):
     """Check a study dict (as parsed from TOML) strictly and fill defaults; return a new dict."""
-    spec = copy.deepcopy(dict(data))
+    spec = {k: v for k, v in copy.deepcopy(dict(data)).items() if v is not None}  # None: unset
     file = _where(spec)
     spec.setdefault("kind", "study")
     if spec["kind"] != "study":

@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError, interrupt_guard, raise_if_interrupted
-from .executors import make_executor
-from .pipeline import Context
+from .executors import Sequential, make_executor
+from .pipeline import context_for, ship_functions
 from .spec import expand_cases, plan, read_study, study_from_dict, study_hash
 from .store import Store
 
@@ -54,21 +54,31 @@ class RunStats:
     startup : float
         Starting the workers (s): processes, imports, a Dask cluster.
     build_times : list of float
-        One-off per worker: reading the problem and building its model (s).
-    case_time : float
-        Sum of the case times on the workers (s).
+        One-off per worker: reading the problem, building its model and deserialising the
+        shipped Functions (s).
+    ship_time, shipped_bytes : float, int
+        Building the base model's Functions in this process and serialising them (s), and their
+        size (bytes), for executors other than in-process; ``installed``: Functions the workers
+        deserialised instead of building them.
+    batch_time : float
+        Sum of the batch times on the workers (s): cases plus the per-batch work around them.
+    case_time, case_cpu : float
+        Sum of the case wall times and CPU times on the workers (s); their ratio shows how much
+        of a core the workers really had (other load on the machine).
     """
 
     def __init__(self, executor, workers, total, skipped):
         self.executor, self.workers, self.total, self.skipped = executor, workers, total, skipped
         self.ran = self.failed = 0
-        self.wall = self.startup = self.case_time = 0.0
+        self.wall = self.startup = self.case_time = self.case_cpu = self.batch_time = 0.0
+        self.ship_time, self.shipped_bytes, self.installed = 0.0, 0, 0
         self.build_times = []
         self.interrupted = False
 
     def to_dict(self):
         return {k: getattr(self, k) for k in ("executor", "workers", "total", "skipped", "ran",
-                                               "failed", "wall", "startup", "case_time",
+                                               "failed", "wall", "startup", "batch_time", "case_time", "case_cpu",
+                                               "ship_time", "shipped_bytes", "installed",
                                                "build_times", "interrupted")}
 
     def __str__(self):
@@ -111,11 +121,16 @@ class Sweep:
         self.batches = plan(self.spec, self.cases)
         self._spec_json = json.dumps(self.spec)
         self._checked = False
+        self._check_build = 0.0
 
     def check(self):
-        """Build the problem once here and resolve every input (errors name the field)."""
+        """Build the problem once here and resolve every input (errors name the field).
+
+        The context is the one the in-process executor uses (cached per process), so checking
+        costs one model build per process and study, not one per run."""
         if not self._checked:
-            Context(self.spec)
+            ctx, built = context_for(self._spec_json)
+            self._check_build = ctx.build_time if built else 0.0
             self._checked = True
         return self
 
@@ -203,6 +218,7 @@ class Sweep:
             stats.ran += 1
             stats.failed += row["status"] != "ok"
             stats.case_time += row.get("elapsed") or 0.0
+            stats.case_cpu += row.get("cpu") or 0.0
             if bar is not None:
                 bar.update(1)
                 if stats.failed:
@@ -216,6 +232,8 @@ class Sweep:
                     row_done(row)
             if res.get("build_time"):
                 stats.build_times.append(res["build_time"])
+            stats.batch_time += res.get("batch_time", 0.0)
+            stats.installed += res.get("installed", 0)
 
         try:
             if n_todo:
@@ -226,8 +244,17 @@ class Sweep:
                 if own and hasattr(ex, "start"):
                     ex.start()
                 stats.workers = getattr(ex, "workers", 1)
+                functions = None
+                if isinstance(ex, Sequential) and self._check_build:
+                    stats.build_times.append(self._check_build)     # this process's build
+                    self._check_build = 0.0
+                if not isinstance(ex, Sequential):
+                    t1 = time.perf_counter()
+                    functions = ship_functions(self._spec_json)
+                    stats.ship_time = time.perf_counter() - t1
+                    stats.shipped_bytes = sum(len(b) for b in (functions or {}).values())
                 with interrupt_guard(), _one_blas_thread():
-                    ex.run(self._spec_json, batches, row_done, batch_done)
+                    ex.run(self._spec_json, batches, row_done, batch_done, functions)
                 raise_if_interrupted()
         except KeyboardInterrupt:
             stats.interrupted = True

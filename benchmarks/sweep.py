@@ -1,0 +1,183 @@
+"""Design studies: 200 Navion trim + linearise cases in-process, on a local process pool and on a Dask
+LocalCluster; speed-up of 2 workers over 1, per-case overhead of each executor against in-process,
+and the one-off costs (worker start-up, model build, building vs shipping serialised Functions).
+
+The study: speed 40-78 m/s (20 values) x altitude 0-4500 m (10 values), level-flight trim by
+continuation along speed (batches of 10 cases = half a chain), exact linearisation; every case
+committed to an SQLite store.
+
+Timings (medians of ``repeats`` runs, each on a fresh store):
+
+* ``warm``: the executor is started and every worker has built the study's model before the timing
+  (a run on a throw-away store), so the time is the study alone: what a long study pays per case;
+* ``cold``: start the workers, build, run: what a 200-case study costs end to end.
+
+``overhead per case`` = (warm time on 1 worker - warm in-process time) / 200: the cost of a task
+round trip (pickling the batch and its rows, scheduling) spread over its cases, with the same store
+writes on both sides. ``speed-up`` = warm time on 1 worker / warm time on 2 workers of the same
+executor. On a machine shared with other work the speed-up is bounded by the cores actually free:
+the load average is printed before and after, and each line gives the CPU time of a case and the
+share of the wall time the workers spent in cases and really ran on a CPU (a worker that gets half
+a core shows 50 %).
+
+Run: python benchmarks/sweep.py [repeats] [--no-dask]
+"""
+
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as ca
+
+import aerotrim as at
+from aerotrim.studies import Store, Sweep
+from aerotrim.studies.executors import Dask, ProcessPool, Sequential
+
+from _common import header, thread_report
+
+N_CASES = 200
+
+
+def study():
+    return {"kind": "study", "name": "bench_sweep", "problem": "navion",
+            "pipeline": ["trim", "linearize"], "continuation": "speed", "batch": 10,
+            "grid": {"speed": {"start": 40.0, "stop": 78.0, "count": 20},
+                     "altitude": {"start": 0.0, "stop": 4500.0, "count": 10}}}
+
+
+def _busy(stats, wall):
+    """Case CPU time per case, and the CPU the workers got: case CPU / (wall x workers)."""
+    return (f"[case cpu {stats.case_cpu / N_CASES * 1e3:.2f} ms, cases on the workers "
+            f"{stats.case_time / (wall * stats.workers) * 100:3.0f} % of the wall, "
+            f"{stats.case_cpu / (wall * stats.workers) * 100:3.0f} % of it on a cpu]")
+
+
+def timed_runs(make_sweep, executor, repeats, tmp):
+    """Median wall time of ``repeats`` runs of the study on fresh stores (executor kept open)."""
+    times, stats = [], None
+    for i in range(repeats):
+        sw = make_sweep()
+        store = Path(tmp) / f"run_{id(executor)}_{i}_{time.time_ns()}.sqlite"
+        t0 = time.perf_counter()
+        res = sw.run(store=store, executor=executor, progress=False)
+        times.append(time.perf_counter() - t0)
+        stats = res.stats
+        assert len(res.ok) == N_CASES, res.summary()
+    return statistics.median(times), stats
+
+
+def cold_run(make_executor, tmp):
+    ex = make_executor()
+    try:
+        t0 = time.perf_counter()
+        ex.start() if hasattr(ex, "start") else None
+        res = Sweep(study()).run(store=Path(tmp) / f"cold_{time.time_ns()}.sqlite", executor=ex,
+                                 progress=False)
+        wall = time.perf_counter() - t0
+        return wall, ex.startup_time, res.stats
+    finally:
+        ex.close()
+
+
+def warm_executor(ex, tmp):
+    if hasattr(ex, "start"):
+        ex.start()
+    # every worker builds the model (a tiny study of the same settings on a throw-away store)
+    warm = study()
+    warm["grid"] = {"speed": [50.0, 51.0], "altitude": [100.0 * i for i in range(4 * ex.workers)]}
+    Sweep(warm).run(store=Path(tmp) / f"warm_{time.time_ns()}.sqlite", executor=ex,
+                    progress=False)
+
+
+def shipping_costs():
+    """Build the Navion model and its trim/linearisation Functions once; compare rebuilding them with
+    serialising and deserialising them (what shipping built Functions to a worker would cost)."""
+    t0 = time.perf_counter()
+    ac = at.load("navion")
+    t_load = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    op = at.trim(ac, at.LevelFlight(speed=50.0, altitude=0.0))
+    t_trim = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    at.linearize(ac, op)
+    t_lin = time.perf_counter() - t0
+    fns = {"residual": ac.residual, "outputs": ac.outputs_implicit}
+    from aerotrim.linearize import jacobians
+    fns["jacobians"] = jacobians(ac)
+    comp = next(iter(ac._cache["trim_problems"].values()))
+    fns["trim_residuals"] = comp.post
+    t0 = time.perf_counter()
+    blobs = {k: f.serialize() for k, f in fns.items()}
+    t_ser = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for b in blobs.values():
+        ca.Function.deserialize(b)
+    t_de = time.perf_counter() - t0
+    size = sum(len(b) for b in blobs.values())
+    return t_load, t_trim, t_lin, t_ser, t_de, size
+
+
+def store_cost(tmp, n=500):
+    row = {"case_id": "x", "idx": 0, "batch": 0, "inputs": {"speed": 50.0, "altitude": 0.0},
+           "outputs": {f"r{i}": 0.1 * i for i in range(20)}, "state": {"x": [0.0] * 12},
+           "status": "ok", "message": None, "elapsed": 1e-3, "worker": "w"}
+    with Store(Path(tmp) / "store_cost.sqlite") as st:
+        t0 = time.perf_counter()
+        for i in range(n):
+            st.append(dict(row, case_id=str(i), idx=i))
+        return (time.perf_counter() - t0) / n
+
+
+def main():
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    repeats = int(args[0]) if args else 3
+    use_dask = "--no-dask" not in sys.argv
+    header(f"Sweep: {N_CASES} Navion trim + linearise cases (batches of 10, continuation along speed)")
+    with tempfile.TemporaryDirectory() as tmp:
+        t_load, t_trim, t_lin, t_ser, t_de, size = shipping_costs()
+        print(f"one-off, per worker: load the problem {t_load * 1e3:.1f} ms, first trim (builds and "
+              f"caches the trim problem) {t_trim * 1e3:.1f} ms, first linearisation (builds the "
+              f"Jacobian Function) {t_lin * 1e3:.1f} ms; total build {1e3 * (t_load + t_trim + t_lin):.0f} ms")
+        print(f"shipping instead: serialise the 4 Functions {t_ser * 1e3:.2f} ms ({size / 1024:.0f} kB), "
+              f"deserialise {t_de * 1e3:.2f} ms per worker (+ the model's own symbols, not shippable "
+              "without them: aerotrim builds once per worker and caches)")
+        per_row = store_cost(tmp)
+        print(f"store: {per_row * 1e6:.0f} us per committed row (SQLite WAL, one transaction per row)")
+
+        seq = Sequential()
+        Sweep(study()).run(store=Path(tmp) / "warm_seq.sqlite", executor=seq, progress=False)
+        t_seq, st_seq = timed_runs(lambda: Sweep(study()), seq, repeats, tmp)
+        print(f"\nin-process        warm {t_seq:7.3f} s  {t_seq / N_CASES * 1e3:6.2f} ms/case  "
+              f"{_busy(st_seq, t_seq)}")
+
+        results = {}
+        kinds = [("process pool", lambda n: ProcessPool(n))]
+        if use_dask:
+            kinds.append(("dask local", lambda n: Dask(workers=n, local=True)))
+        for name, make in kinds:
+            for n in (1, 2):
+                ex = make(n)
+                try:
+                    warm_executor(ex, tmp)
+                    t, st = timed_runs(lambda: Sweep(study()), ex, repeats, tmp)
+                finally:
+                    ex.close()
+                results[(name, n)] = t
+                print(f"{name:<13s} {n}   warm {t:7.3f} s  {t / N_CASES * 1e3:6.2f} ms/case  "
+                      f"{_busy(st, t)}")
+            t1, t2 = results[(name, 1)], results[(name, 2)]
+            over = (t1 - t_seq) / N_CASES
+            print(f"{name:<13s}     speed-up 2 workers / 1: {t1 / t2:.2f}x; overhead per case "
+                  f"vs in-process {over * 1e3:+.3f} ms ({over / (t_seq / N_CASES) * 100:+.0f} %)")
+            wall, startup, st = cold_run(lambda: make(2), tmp)
+            build = max(st.build_times) if st.build_times else float("nan")
+            print(f"{name:<13s} 2   cold {wall:7.3f} s  (start-up {startup:.2f} s, model build "
+                  f"{build:.2f} s per worker, in parallel)")
+    print(thread_report().replace("machine:", "after:  "))
+
+
+if __name__ == "__main__":
+    main()
