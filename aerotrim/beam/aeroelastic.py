@@ -138,9 +138,9 @@ def nonlinear_flutter(problem, root_angle=0.0, gravity=False, speeds=None, n_mod
         at every speed, m), ``flutter_tip_displacement`` (m, at the flutter speed) and
         ``unstable_at_first_speed`` (flutter below the sweep: then ``flutter_speed`` is None).
     """
-    from threadpoolctl import threadpool_limits
+    from .tangent import single_thread
     wing = as_wing(problem)
-    with threadpool_limits(1):        # small dense eigenproblems: one BLAS thread is fastest
+    with single_thread():             # small dense eigenproblems: one BLAS thread is fastest
         return _nonlinear_flutter(wing, root_angle, gravity, speeds, n_modes, density, refine,
                                   tip_force, tip_follower_force, tip_moment)
 

@@ -122,8 +122,8 @@ class Equilibrium:
 def _single_thread():
     """BLAS limited to one thread: the dense algebra of a Newton step is small (n <= ~512), where
     thread start-up and oversubscription on a shared machine cost more than they gain."""
-    from threadpoolctl import threadpool_limits
-    return threadpool_limits(1)
+    from .tangent import single_thread
+    return single_thread()
 
 
 class _Lazy(dict):
@@ -260,9 +260,9 @@ class FlexibleWing(Model):
 
     # ------------------------------------------------------------------ loads
     def _external(self, H, Hd, Hdd, lam, lamd, V, rho, g, u=None, tip_force=0.0, tip_follower=0.0,
-                  tip_moment=0.0):
+                  tip_moment=0.0, strips=True):
         st = self.structure
-        F = st.gravity_hforce(ca.vertcat(0, 0, g))
+        F = st.gravity_hforce(ca.vertcat(0, 0, g)) if g is not None else ca.SX.zeros(12 * st.n_points)
         k = st.node_index(self.tip_member, -1)
         s = st.side_sign[st.member_index(self.tip_member)]
         h_tip = H[12 * k:12 * k + 12]
@@ -274,7 +274,7 @@ class FlexibleWing(Model):
             F = F + st.point_load_hforce(H, self.loads)
         blocks = [F[12 * k:12 * k + 12] for k in range(st.n_points)]
         inflow = []
-        for k, mname, sl in self._strips:
+        for k, mname, sl in (self._strips if strips else ()):
             pt = st.points[k]
             m = st.members[pt.member]
             delta = self._flap[mname] if u is None else u[list(self.aero).index(mname)]
@@ -356,11 +356,51 @@ class FlexibleWing(Model):
         return F
 
     def _build_tangent(self):
+        """The :class:`~aerotrim.beam.tangent.StaticTangent` of the static problem: the tip loads
+        by a one-point Function, point loads (if any) as an SX Function of ``H``, the strips of each lifting member by one mapped
+        strip Function with its 12x12 derivative, the weight numerically (it does not depend on
+        ``H``); built in O(1) per strip."""
         from .tangent import LoadModel, StaticTangent
+        st = self.structure
         _, u, p = self._static_symbols()
-        H = ca.SX.sym("H", 12 * self.structure.n_points)
-        loads = LoadModel(H, [u, p], self._static_forces(H, u, p))
-        return StaticTangent(self.structure, loads, root_angle=lambda u, p: p[2],
+        k_tip = st.node_index(self.tip_member, -1)
+        s_tip = st.side_sign[st.member_index(self.tip_member)]
+        h, tf, tff, tm = ca.SX.sym("h", 12), ca.SX.sym("tf"), ca.SX.sym("tff"), ca.SX.sym("tm")
+        F_tip = ca.SX.zeros(12)
+        F_tip[2] = F_tip[2] - tf
+        F_tip[0:3] = F_tip[0:3] + tff * s_tip * h[9:12]
+        F_tip = F_tip + moment_hforce(-s_tip * tm * h[6:9], h)          # as in _external
+        tip = ca.Function("static_tip", [h, tf, tff, tm], [F_tip, ca.densify(ca.jacobian(F_tip, h))])
+        names = list(self.aero)
+        mapped = [([k_tip], tip, lambda u, p: (p[4], p[5], p[6]))]
+        for mname, sf in self._strip_funs.items():
+            rows = [(k, sl) for k, mn, sl in self._strips if mn == mname]
+            if not rows:
+                continue
+            ni = sf.size1_in(3)
+            h, V, rho, delta, dtip, w = (ca.SX.sym(k, 12 if k == "h" else 1)
+                                         for k in ("h", "V", "rho", "delta", "d_tip", "w"))
+            Fh, _ = sf(h, ca.SX.zeros(12), ca.SX.zeros(12), ca.SX.zeros(ni), ca.SX.zeros(ni), V, rho,
+                       delta, dtip)
+            Fw = w * Fh
+            fun = ca.Function(f"static_strip_{mname}", [h, V, rho, delta, dtip, w],
+                              [Fw, ca.densify(ca.jacobian(Fw, h))])
+            pts = [k for k, _ in rows]
+            m = st.members[st.member_index(mname)]
+            dtips = np.array([m.length - st.points[k].arc for k in pts])
+            weights = np.array([st.points[k].weight for k in pts])
+            j = names.index(mname)
+            mapped.append((pts, fun, lambda u, p, j=j, dt=dtips, wt=weights:
+                           (p[0], p[1], u[j], dt, wt)))
+        q = st.point_inertia[:, 0, :]
+        weight = lambda u, p: (q[:, :, None] * np.array([0.0, 0.0, p[3]])).reshape(-1, 12)
+        if self.loads:
+            H = ca.SX.sym("H", 12 * st.n_points)
+            loads = LoadModel(H, [u, p], st.point_load_hforce(H, self.loads), mapped=mapped,
+                              constant=weight)
+        else:
+            loads = LoadModel(st.n_points, [u, p], None, mapped=mapped, constant=weight)
+        return StaticTangent(st, loads, root_angle=lambda u, p: p[2],
                              names=self.state_names[:self.n_strains])
 
     def _build_residual(self):

@@ -56,11 +56,32 @@ class StaticSolution:
         return self.structure.node_positions(self.h, member)
 
 
+def _factor(J):
+    """LU factors of ``J`` or None if it is singular to working precision."""
+    import scipy.linalg as sla
+    try:
+        lu = sla.lu_factor(J, check_finite=False)
+    except (ValueError, sla.LinAlgError):
+        return None
+    d = np.abs(np.diag(lu[0]))
+    return lu if np.all(np.isfinite(d)) and d.min() > 0.0 else None
+
+
+def _step(lu, J, r):
+    import scipy.linalg as sla
+    if lu is None:
+        return np.linalg.lstsq(J, -r, rcond=None)[0]
+    return sla.lu_solve(lu, -r, check_finite=False)
+
+
 def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None, what="static equilibrium",
-           names=None):
+           names=None, reuse=1e-3):
     """Newton iterations on ``fun(x, p) = 0`` with exact Jacobian ``jac(x, p)``.
 
-    A backtracking line search on ``|r|`` keeps the iterates safe. Returns ``(x, iterations,
+    A backtracking line search on ``|r|`` keeps the iterates safe. Once an exact Newton step has
+    cut ``|r|_inf`` by ``1/reuse`` or more (the quadratic regime), the next steps reuse that
+    Jacobian's LU factors (chord steps) as long as each cuts ``|r|`` tenfold; otherwise the exact
+    Jacobian is recomputed (``reuse=0`` gives plain Newton). Returns ``(x, iterations,
     |r|_inf)``; raises :class:`SolveError` if the residual does not fall below ``tol`` (scaled by
     the residual at the start of the step, floor 1), naming the residual ``what`` and its largest
     equation (``names[k]`` when given; for a beam the strain whose virtual work it is, N or N m).
@@ -68,15 +89,22 @@ def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None, what="static eq
     x = np.array(x0, float)
     r = np.asarray(fun(x, p), float).ravel()
     r0 = max(np.abs(r).max(), 1.0)
+    lu = J = None
+    it = 0
     for it in range(1, max_iter + 1):
-        if np.abs(r).max() <= tol * r0:
-            return x, it - 1, float(np.abs(r).max())
+        nr = np.abs(r).max()
+        if nr <= tol * r0:
+            return x, it - 1, float(nr)
+        if lu is not None:                               # chord step with the kept factors
+            xt = x + _step(lu, None, r)
+            rt = np.asarray(fun(xt, p), float).ravel()
+            if np.all(np.isfinite(rt)) and np.abs(rt).max() <= 0.1 * nr:
+                x, r = xt, rt
+                continue
         J = np.asarray(jac(x, p), float)
-        try:
-            dx = np.linalg.solve(J, -r)
-        except np.linalg.LinAlgError:
-            dx = np.linalg.lstsq(J, -r, rcond=None)[0]
-        t, nr = 1.0, np.abs(r).max()
+        lu = _factor(J)
+        dx = _step(lu, J, r)
+        t = 1.0
         while t > 1e-4:
             xt = x + t * dx
             rt = np.asarray(fun(xt, p), float).ravel()
@@ -88,6 +116,8 @@ def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None, what="static eq
         x, r = xt, rt
         if not np.all(np.isfinite(r)):
             break
+        if not (t == 1.0 and np.abs(r).max() <= reuse * nr):
+            lu = None
     if np.all(np.isfinite(r)) and np.abs(r).max() <= tol * r0:
         return x, max_iter, float(np.abs(r).max())
     finite = bool(np.all(np.isfinite(r)))
@@ -219,8 +249,8 @@ def solve_static(structure, loads=(), gravity=None, steps=1, eps_guess=None, met
         x, it = _ipopt(fun, jac, x0, tol)
         n = 1
     else:
-        from threadpoolctl import threadpool_limits
-        with threadpool_limits(1):
+        from .tangent import single_thread
+        with single_thread():
             x, it, n, _ = continuation(lambda x, t: T.residual(x, t), lambda x, t: T.jacobian(x, t),
                                        x0, lambda t: t, steps=steps, tol=tol,
                                        what="static residual of the beam", names=T.names)

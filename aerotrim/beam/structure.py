@@ -267,11 +267,8 @@ class BeamStructure:
         body frame; ``(0, 0, g)`` with z down)."""
         g_vec = ca.vertcat(*[g_vec[i] for i in range(3)]) if not isinstance(g_vec, (ca.SX, ca.DM)) \
             else g_vec
-        out = []
-        for k in range(self.n_points):
-            Q = self.point_inertia[k]
-            out.append(ca.vertcat(*[Q[0, j] * g_vec for j in range(4)]))
-        return ca.vertcat(*out)
+        q = ca.DM(self.point_inertia[:, 0, :].reshape(-1, 1))      # (Q_00, Q_01, Q_02, Q_03) per point
+        return ca.kron(q if isinstance(g_vec, ca.DM) else ca.SX(q), g_vec)
 
     def point_load_hforce(self, H, loads, scale=1.0):
         """Generalised forces (12 P,) of :class:`PointLoad` s and :class:`DistributedLoad` s

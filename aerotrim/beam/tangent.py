@@ -29,14 +29,89 @@ assembled here in numpy is the chain rule along the chain, so the result equals 
 
 from __future__ import annotations
 
+import os
+
 import casadi as ca
 import numpy as np
 
 from .rotation import element_maps
 
-__all__ = ["BeamChain", "LoadModel", "StaticTangent", "Buffered", "chain_of"]
+__all__ = ["BeamChain", "LoadModel", "StaticTangent", "Buffered", "chain_of", "compiled", "single_thread"]
 
 _LOCAL = {}
+_CONTROLLER = []
+
+
+def single_thread():
+    """Context manager limiting BLAS/OpenMP to one thread (``threadpoolctl``; the controller is
+    created once, so entering costs microseconds instead of a scan of the loaded libraries)."""
+    if not _CONTROLLER:
+        from threadpoolctl import ThreadpoolController
+        _CONTROLLER.append(ThreadpoolController())
+    return _CONTROLLER[0].limit(limits=1)
+
+
+def compiled(fun):
+    """``fun`` compiled to C by CasADi code generation and the system C compiler, or ``fun`` itself.
+
+    The shared library is cached under ``$AEROTRIM_CACHE`` (default ``~/.cache/aerotrim``, else the
+    temporary directory) keyed by a hash of the generated source, so a machine compiles each
+    function once. It is compiled with ``-O2 -ffp-contract=off`` (IEEE arithmetic, no fused
+    multiply-add, no fast-math) and used only after it reproduces ``fun`` on test inputs to 1e-13;
+    any failure (no compiler, ``AEROTRIM_JIT=0``, a build error) keeps the CasADi virtual machine.
+    """
+    if os.environ.get("AEROTRIM_JIT", "1").strip().lower() in ("0", "false", "no", "off"):
+        return fun
+    import hashlib
+    import shutil
+    import subprocess
+    import tempfile
+    from pathlib import Path
+    cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
+    if cc is None:
+        return fun
+    flags = ["-O2", "-ffp-contract=off", "-fPIC", "-shared"]
+    try:
+        cg = ca.CodeGenerator(fun.name(), {"with_header": False})
+        cg.add(fun)
+        src = cg.dump()
+        key = hashlib.sha256("\n".join([src, cc, " ".join(flags), ca.__version__]).encode())
+        name = f"{fun.name()}_{key.hexdigest()[:16]}.so"
+        roots = [os.environ.get("AEROTRIM_CACHE"), Path.home() / ".cache" / "aerotrim",
+                 Path(tempfile.gettempdir()) / "aerotrim-cache"]
+        so = None
+        for root in [Path(r) for r in roots if r]:
+            if (root / name).exists():
+                so = root / name
+                break
+        if so is None:
+            for root in [Path(r) for r in roots if r]:
+                try:
+                    root.mkdir(parents=True, exist_ok=True)
+                    with tempfile.TemporaryDirectory(dir=root) as tmp:
+                        c, out = Path(tmp) / "f.c", Path(tmp) / "f.so"
+                        c.write_text(src)
+                        subprocess.run([cc, *flags, str(c), "-o", str(out), "-lm"], check=True,
+                                       capture_output=True, timeout=300)
+                        os.replace(out, root / name)
+                    so = root / name
+                    break
+                except (OSError, subprocess.SubprocessError):
+                    continue
+        if so is None:
+            return fun
+        ext = ca.external(fun.name(), str(so))
+        rng = np.random.default_rng(0)
+        for scale in (1e-3, 0.3):
+            args = [rng.normal(scale=scale, size=fun.size_in(i)) for i in range(fun.n_in())]
+            for a, b in zip(fun(*args) if fun.n_out() > 1 else [fun(*args)],
+                            ext(*args) if fun.n_out() > 1 else [ext(*args)]):
+                a, b = np.asarray(a), np.asarray(b)
+                if not np.all(np.abs(a - b) <= 1e-13 * max(1.0, np.abs(a).max())):
+                    return fun
+        return ext
+    except Exception:                       # any code generation / compiler / loader problem
+        return fun
 
 
 def _local_functions():
@@ -47,9 +122,10 @@ def _local_functions():
         eps, s, g = ca.SX.sym("eps", 4), ca.SX.sym("s"), ca.SX.sym("g", 12)
         R, d = element_maps(eps, s)
         h = ca.vertcat(d, ca.vec(R))
-        _LOCAL["maps"] = ca.Function("element_maps", [eps, s], [h, ca.densify(ca.jacobian(h, eps))])
-        _LOCAL["hess"] = ca.Function("element_hessian", [eps, s, g],
-                                     [ca.densify(ca.hessian(ca.dot(g, h), eps)[0])])
+        _LOCAL["maps"] = compiled(ca.Function("aerotrim_element_maps", [eps, s],
+                                              [h, ca.densify(ca.jacobian(h, eps))]))
+        _LOCAL["hess"] = compiled(ca.Function("aerotrim_element_hessian", [eps, s, g],
+                                              [ca.densify(ca.hessian(ca.dot(g, h), eps)[0])]))
     return _LOCAL
 
 
@@ -150,6 +226,8 @@ class BeamChain:
         self.ancestors = A
         self._desc = A.T.astype(float)                 # desc[i, g]: g is outboard of i
         self._lower = np.kron(A, np.ones((4, 4))).astype(bool)   # column element inboard of row's
+        self._lower_f = self._lower.astype(float)
+        self._upper_f = np.ascontiguousarray(self._lower_f.T)
         P = st.n_points
         self.point_element = np.array([first[pt.member] + pt.element for pt in st.points], int)
         self.point_arc = np.array([pt.s for pt in st.points], float)
@@ -166,8 +244,24 @@ class BeamChain:
         self._agg_points = self._agg[:, :P]
         self._maps = {}
         self.n_points = P
+        self._chain = self._chain_functions()
 
-    # ------------------------------------------------------------------ kinematics
+    def _chain_functions(self):
+        """Per member: ``(g0, count, fun)`` with ``fun(x0 (12), U (12 x count)) -> X (12 x count)``
+        the recursion ``p_E = p_0 + C_0 d_E``, ``C_E = C_0 R_E`` along the member's elements
+        (``x = (p, vec C)``, ``u = (d_E, vec R_E)``: the layout of ``h``), one mapaccum each."""
+        x, u = ca.SX.sym("x", 12), ca.SX.sym("u", 12)
+        C = ca.reshape(x[3:12], 3, 3)
+        step = ca.Function("chain_step", [x, u], [ca.vertcat(x[0:3] + ca.mtimes(C, u[0:3]),
+                                                          ca.vec(ca.mtimes(C, ca.reshape(u[3:12], 3, 3))))])
+        out, funs = [], {}
+        for i, m in enumerate(self.structure.members):
+            g0 = int(self.structure._offsets[i]) // 4
+            if m.elements not in funs:
+                funs[m.elements] = Buffered(step.mapaccum("chain", m.elements))
+            out.append((g0, m.elements, funs[m.elements]))
+        return out
+
     def _mapped(self, name):
         if name not in self._maps:
             self._maps[name] = Buffered(_local_functions()[name].map(len(self._active), "serial"))
@@ -202,35 +296,42 @@ class BeamChain:
         fr.D[act] = D_a.reshape(len(act), 4, 12).transpose(0, 2, 1)
         Rl = hl[:, 3:12].reshape(S, 3, 3).transpose(0, 2, 1)            # columns w_x, w_y, w_z
         dl = hl[:, 0:3]
-        RE, dE = Rl[P:], dl[P:]
-        C0, p0 = np.empty((N, 3, 3)), np.zeros((N, 3))
-        CE, pE = np.empty((N, 3, 3)), np.empty((N, 3))
+        RE = Rl[P:]
         root = _rot_y(float(root_angle))
-        anchor, Q, ident = self.anchor, self._Q, self._Q_identity
-        for g in range(N):
-            a = anchor[g]
+        X = np.empty((N, 12))                             # (p_E, vec C_E) of every element end
+        x0 = np.empty(12)
+        for g0, count, fun in self._chain:
+            a = self.anchor[g0]
             if a < 0:
-                C = root @ Q[g]
+                x0[0:3], C = 0.0, root @ self._Q[g0]
             else:
-                C = CE[a] if ident[g] else CE[a] @ Q[g]
-                p0[g] = pE[a]
-            C0[g] = C
-            CE[g] = C @ RE[g]
-            pE[g] = p0[g] + C @ dE[g]
+                x0[0:3], C = X[a, 0:3], X[a, 3:12].reshape(3, 3).T @ self._Q[g0]
+            x0[3:12] = C.T.ravel()
+            X[g0:g0 + count] = fun(x0, hl[P + g0:P + g0 + count])[0].reshape(count, 12)
+        CE = X[:, 3:12].reshape(N, 3, 3).transpose(0, 2, 1)
+        pE = X[:, 0:3]
+        C0, p0 = np.empty((N, 3, 3)), np.zeros((N, 3))
+        for g0, count, _ in self._chain:                 # start frames: anchor ends (x Q)
+            a = self.anchor[g0]
+            C0[g0] = (root if a < 0 else CE[a]) @ self._Q[g0]
+            if a >= 0:
+                p0[g0] = pE[a]
+            C0[g0 + 1:g0 + count] = CE[g0:g0 + count - 1]
+            p0[g0 + 1:g0 + count] = pE[g0:g0 + count - 1]
         pe = self.point_element
         C0k = C0[pe]
         fr.Ck = np.matmul(C0k, Rl[:P])
-        fr.pk = p0[pe] + np.einsum("kij,kj->ki", C0k, dl[:P])
+        fr.pk = p0[pe] + np.matmul(C0k, dl[:P, :, None])[:, :, 0]
         fr.H = np.concatenate([fr.pk, fr.Ck.transpose(0, 2, 1).reshape(P, 9)], axis=1)
         fr.C0, fr.p0, fr.CE, fr.pE = C0, p0, CE, pE
         if twists:
             DE = fr.D[P:]
             dR = DE[:, 3:12, :].reshape(N, 3, 3, 4).transpose(0, 3, 2, 1)   # (N, c, 3, 3)
-            W = np.einsum("ncij,nkj->ncik", dR, RE)                        # dR R^T (skew)
+            W = np.matmul(dR, RE.transpose(0, 2, 1)[:, None])               # dR R^T (skew)
             om = 0.5 * np.stack([W[..., 2, 1] - W[..., 1, 2], W[..., 0, 2] - W[..., 2, 0],
                                  W[..., 1, 0] - W[..., 0, 1]], axis=-1)     # (N, c, 3) local
-            om = np.einsum("nij,ncj->nci", C0, om)
-            v = np.einsum("nij,njc->nci", C0, DE[:, 0:3, :])
+            om = np.matmul(om, C0.transpose(0, 2, 1))
+            v = np.matmul(C0, DE[:, 0:3, :]).transpose(0, 2, 1)
             v0 = v - np.cross(om, pE[:, None, :])
             fr.Xi = np.concatenate([v0, om], axis=2).reshape(self.n, 6)
         return fr
@@ -244,7 +345,7 @@ class BeamChain:
         """``dh_k/deps_g`` (m, 12, 4) of points ``k`` w.r.t. their own element's strains (body axes)."""
         C0k = fr.C0[self.point_element[points]]
         D = fr.D[points].reshape(len(points), 4, 3, 4)
-        return np.einsum("mij,mbjc->mbic", C0k, D).reshape(len(points), 12, 4)
+        return np.matmul(C0k[:, None], D).reshape(len(points), 12, 4)
 
     def _rigid_maps(self, fr, points):
         """``Phi_k`` (m, 12, 6): ``dh_k = Phi_k xi`` for a rigid twist ``xi = (v0, omega)``."""
@@ -293,14 +394,21 @@ class BeamChain:
         diag = Z + np.matmul(np.matmul(Xg, Sd), Xg.transpose(0, 2, 1))
         return V, U, diag
 
-    def _assemble(self, fr, V, U, diag):
+    def _assemble(self, fr, V, U, diag, out=None):
+        """``out += mask_lower * (V Xi^T) + mask_upper * (Xi U) + blockdiag(diag)`` (n, n)."""
         n, N = self.n, self.N
         Xi = fr.Xi
-        out = np.where(self._lower, V.reshape(n, 6) @ Xi.T, 0.0)
-        out += np.where(self._lower.T, Xi @ U.transpose(0, 2, 1).reshape(n, 6).T, 0.0)
-        for g in range(N):
-            out[4 * g:4 * g + 4, 4 * g:4 * g + 4] += diag[g]
-        return out
+        low = V.reshape(n, 6) @ Xi.T
+        low *= self._lower_f
+        up = Xi @ U.transpose(0, 2, 1).reshape(n, 6).T
+        up *= self._upper_f
+        low += up
+        if out is not None:
+            low += out
+        b = low.reshape(N, 4, N, 4)
+        idx = np.arange(N)
+        b[idx, :, idx, :] += diag
+        return low
 
     def mass_matrix(self, eps):
         """Generalised mass ``M(eps) = J^T Q J`` (n, n; kg, kg m, kg m^2 per strain unit)."""
@@ -324,35 +432,73 @@ class LoadModel:
 
     Parameters
     ----------
-    H : SX (12 P,)
-        Free symbol of the stacked point vectors.
+    H : SX (12 P,) or int
+        Free symbol of the stacked point vectors (or just the number of points P when ``F`` is
+        None).
     args : list of SX
-        Further inputs (parameters, controls, load factor).
-    F : SX (12 P,)
-        The generalised forces as expression of ``H`` and ``args``; ``F_k`` must depend on ``h_k``
-        only (``block_diagonal`` is False otherwise and :class:`StaticTangent` refuses it).
+        Further inputs (parameters, controls, load factor) of ``F``.
+    F : SX (12 P,) or None
+        Generalised forces (N, N m) as expression of ``H`` and ``args``; ``F_k`` must depend on
+        ``h_k`` only (:attr:`block_diagonal` is False otherwise and :class:`StaticTangent` refuses
+        it).
+    mapped : sequence of ``(points, fun, inputs)``
+        Forces of many alike points by one mapped Function: ``fun(h (12), *extra) -> (F_k (12),
+        dF_k/dh_k (12x12, dense))`` evaluated at the points ``points`` (indices into the structure's
+        points) with ``inputs(*args) -> extra`` (one value per input, repeated for every point, or
+        one column per point). Added to ``F``.
+    constant : callable ``(*args) -> ndarray (P, 12)`` or None
+        Forces independent of ``H`` (e.g. the weight), added to ``F``.
     """
 
-    def __init__(self, H, args, F):
+    def __init__(self, H, args, F=None, mapped=(), constant=None):
         self.args = list(args)
-        JF = ca.jacobian(F, H)
-        rows, cols = JF.sparsity().get_triplet()
-        rows, cols = np.asarray(rows, int), np.asarray(cols, int)
-        self.block_diagonal = bool(np.all(rows // 12 == cols // 12))
-        pts = np.unique(rows // 12)
-        self.points = pts
-        where = np.full(H.numel() // 12, -1)
-        where[pts] = np.arange(len(pts))
+        P = self.n_points = H if isinstance(H, (int, np.integer)) else H.numel() // 12
+        pts = set()
+        self.block_diagonal = True
+        rows = cols = np.zeros(0, int)
+        if F is not None:
+            JF = ca.jacobian(F, H)
+            rows, cols = JF.sparsity().get_triplet()
+            rows, cols = np.asarray(rows, int), np.asarray(cols, int)
+            self.block_diagonal = bool(np.all(rows // 12 == cols // 12))
+            pts.update(np.unique(rows // 12).tolist())
+            nz = JF.nz[:] if JF.nnz() else ca.SX(0, 1)
+            self.function = ca.Function("load_hforce", [H] + self.args, [F, nz])
+            self._fast = Buffered(self.function)
+        else:
+            self.function = self._fast = None
+        self._mapped = []
+        for points, fun, inputs in mapped:
+            points = np.asarray(points, int)
+            pts.update(points.tolist())
+            self._mapped.append((points, Buffered(fun.map(len(points), "serial")), inputs))
+        self.points = np.array(sorted(pts), int)
+        where = np.full(P, -1)
+        where[self.points] = np.arange(len(self.points))
+        self._where = where
         self._scatter = (where[rows // 12], rows % 12, cols % 12)
-        nz = JF.nz[:] if JF.nnz() else ca.SX(0, 1)
-        self.function = ca.Function("load_hforce", [H] + self.args, [F, nz])
-        self._fast = Buffered(self.function)
+        self._constant = constant
 
     def __call__(self, H, *args):
         """``(F (P, 4, 3), G (m, 12, 12))``: forces and ``dF_k/dh_k`` at :attr:`points`."""
-        F, nz = self._fast(H, *args)
         G = np.zeros((len(self.points), 12, 12))
-        G[self._scatter] = nz
+        if self._fast is not None:
+            F, nz = self._fast(H, *args)
+            G[self._scatter] = nz
+            F = F.reshape(-1, 12)
+        else:
+            F = np.zeros((self.n_points, 12))
+        if self._mapped:
+            Hp = np.asarray(H, float).reshape(-1, 12)
+            for points, fun, inputs in self._mapped:
+                m = len(points)
+                extra = [np.broadcast_to(np.asarray(a, float).ravel(), (m,)) if np.size(a) in (1, m)
+                         else np.asarray(a, float) for a in inputs(*args)]
+                Fm, Gm = fun(Hp[points], *extra)
+                F[points] += Fm.reshape(m, 12)
+                G[self._where[points]] += Gm.reshape(m, 12, 12).transpose(0, 2, 1)
+        if self._constant is not None:
+            F += self._constant(*args)
         return F.reshape(-1, 4, 3), G
 
 
@@ -392,17 +538,17 @@ class StaticTangent:
         F, G = self.loads(fr.H, *args)
         g = -F                                                         # (P, 4, 3) blocks f, m_a
         Hm = fr.H.reshape(P, 4, 3)
-        Pk = np.einsum("kbi,kbj->kij", g, Hm).reshape(P, 9)            # sum_b g_b h_b^T
+        Pk = np.matmul(g.transpose(0, 2, 1), Hm).reshape(P, 9)           # sum_b g_b h_b^T
         Floc = ch._agg_points @ g[:, 0, :]
         Ploc = ch._agg_points @ Pk
         Fd, Pd = ch._desc @ Floc, (ch._desc @ Ploc).reshape(N, 3, 3)
         C0 = fr.C0
         gE = np.empty((N, 4, 3))
-        gE[:, 0] = np.einsum("nji,nj->ni", C0, Fd)
+        gE[:, 0] = np.matmul(Fd[:, None, :], C0)[:, 0]
         Nm = np.matmul(np.matmul(C0.transpose(0, 2, 1), Pd - Fd[:, :, None] * fr.pE[:, None, :]),
                        fr.CE)
         gE[:, 1:4] = Nm.transpose(0, 2, 1)
-        gk = np.einsum("kji,kbj->kbi", C0[ch.point_element], g)
+        gk = np.matmul(g, C0[ch.point_element])
         return np.concatenate([gk, gE]), G
 
     def residual(self, eps, *args):
@@ -413,7 +559,7 @@ class StaticTangent:
 
     def _r(self, eps, fr, gs):
         S = self.chain.n_slots
-        r_slot = np.einsum("sa,sac->sc", gs.reshape(S, 12), fr.D)
+        r_slot = np.matmul(gs.reshape(S, 1, 12), fr.D)[:, 0]
         return (self.chain._agg @ r_slot).ravel() + self._K @ (np.asarray(eps, float).ravel() - self._eps0)
 
     def residual_and_jacobian(self, eps, *args):
@@ -428,7 +574,7 @@ class StaticTangent:
         Db = fr.D.reshape(S, 4, 3, 4).transpose(0, 1, 3, 2)              # (S, b, c, 3)
         qloc = np.cross(Db, gs[:, :, None, :]).sum(axis=1)                # (S, c, 3)
         qloc = (ch._agg @ qloc.reshape(S, 12)).reshape(N, 4, 3)
-        q = np.einsum("nij,ncj->nci", fr.C0, qloc)                       # d(moment)/d eps_j
+        q = np.matmul(qloc, fr.C0.transpose(0, 2, 1))                    # d(moment)/d eps_j
         if len(self.loads.points):
             V, U, diag = ch._condense(fr, self.loads.points, -G)
         else:
@@ -437,8 +583,7 @@ class StaticTangent:
         V[:, :, 3:6] += q
         U = U.copy()
         U[:, 3:6, :] += q.transpose(0, 2, 1)
-        Kt = ch._assemble(fr, V, U, diag + Hs)
-        return r, Kt + self._K
+        return r, ch._assemble(fr, V, U, diag + Hs, out=self._K)
 
     def jacobian(self, eps, *args):
         """Tangent stiffness ``dr/deps`` (n, n) at strains ``eps``."""
