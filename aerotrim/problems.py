@@ -59,13 +59,19 @@ def describe_problems():
                 data = tomllib.load(fh)
         except (OSError, tomllib.TOMLDecodeError):
             continue
-        desc = data.get("description") or ""
-        if not desc:  # first comment line of the file
+        desc = str(data.get("description") or "")
+        if not desc:  # the leading comment of the file, up to its first full stop
+            parts = []
             for line in problem_path(name).read_text().splitlines():
-                if line.startswith("#"):
-                    desc = line.lstrip("# ").strip()
+                if not line.startswith("#"):
                     break
-        rows.append((name, str(data.get("kind", "?")), str(desc)))
+                parts.append(line.lstrip("# ").strip())
+                if parts[-1].endswith("."):
+                    break
+            desc = " ".join(parts)
+        if len(desc) > 100:
+            desc = desc[:97].rsplit(" ", 1)[0] + " ..."
+        rows.append((name, str(data.get("kind", "?")), desc))
     return rows
 
 

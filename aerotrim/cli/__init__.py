@@ -108,7 +108,10 @@ def _problems(args):
     print(f"{'problem':<{w}s}  {'kind':<{wk}s}  description")
     for n, k, d in rows:
         print(f"{n:<{w}s}  {k:<{wk}s}  {d}")
-    print("\nRun 'aerotrim analyse PROBLEM'; a path to your own .toml file works wherever a name does.")
+    others = sorted({k for _, k, _ in rows} - set(ANALYSE))
+    note = f" (not for {', '.join(others)}: see 'aerotrim --help')" if others else ""
+    print(f"\n'aerotrim analyse PROBLEM' runs a problem's main analysis{note}; a path to your own "
+          ".toml file works wherever a name does.")
     return 0
 
 
