@@ -152,7 +152,6 @@ def pole_plot(modes, path, title):
     import matplotlib
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-    import numpy as np
 
     live = [m for m in modes if not getattr(m, "neutral", abs(m.eigenvalue) < 1e-10)]
     neutral = [m for m in modes if m not in live]
