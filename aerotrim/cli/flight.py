@@ -153,23 +153,25 @@ def pole_plot(modes, path, title):
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    live = [m for m in modes if not getattr(m, "neutral", abs(m.eigenvalue) < 1e-10)]
-    neutral = [m for m in modes if m not in live]
+    is_neutral = [getattr(m, "neutral", abs(m.eigenvalue) < 1e-10) for m in modes]
+    live = [m for m, n in zip(modes, is_neutral) if not n]
+    neutral = [m for m, n in zip(modes, is_neutral) if n]
     fast = max((abs(m.eigenvalue) for m in live), default=1.0)
     slow = [m for m in live if abs(m.eigenvalue) < 0.1 * fast]
+    slow_ids = {id(m) for m in slow}
     panels = 2 if slow and len(slow) < len(live) else 1
     fig, axes = plt.subplots(1, panels, figsize=(6 * panels, 5), squeeze=False)
     markers = "osD^v<>ph*"
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    style = {m.name: (markers[i % len(markers)], colours[i % len(colours)]) for i, m in enumerate(live)}
+    style = {id(m): (markers[i % len(markers)], colours[i % len(colours)]) for i, m in enumerate(live)}
     for j, ax in enumerate(axes[0]):
         shown = live if j == 0 else slow
         for m in shown:
             ev = m.eigenvalue
-            mk, col = style[m.name]
+            mk, col = style[id(m)]
             ax.plot([ev.real, ev.real], [ev.imag, -ev.imag] if abs(ev.imag) > 0 else [0.0, 0.0],
                     mk, color=col, ms=7, ls="none", label=m.name if j == 0 else None)
-            if j == 1 or m not in slow or panels == 1:
+            if j == 1 or id(m) not in slow_ids or panels == 1:
                 ax.annotate(m.name, (ev.real, abs(ev.imag)), textcoords="offset points",
                             xytext=(5, 5), fontsize=8)
         if neutral:
