@@ -54,7 +54,7 @@ _LAZY = {
     "Collocation": "aerotrim.ocp",
     "MultipleShooting": "aerotrim.ocp",
     "Sweep": "aerotrim.studies",          # design studies (grids of cases, resumable store)
-    "rms": "aerotrim.lti.random", "covariance": "aerotrim.lti.random",  # random response (lti)
+    "rms": "aerotrim.lti.random", "covariance": "aerotrim.lti.random", "lti": "aerotrim.lti",  # random response
 }
 _SUBPACKAGES = {"aircraft", "aero", "structures", "aeroelastic", "rfa", "ase", "ocp", "beam",
                 "frames", "cli", "wind", "compose"}
