@@ -108,3 +108,38 @@ def test_example_trim_and_linearize_runs(tmp_path):
                         "--out", str(tmp_path)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert "dutch roll" in r.stdout and (tmp_path / "navion_linear.npz").exists()
+
+
+def test_pole_plot_has_a_slow_mode_panel_a_legend_and_no_neutral_labels(tmp_path, monkeypatch):
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    import aerotrim as at
+    from aerotrim.cli.flight import pole_plot
+    ac = at.load("navion")
+    lin = at.linearize(ac, at.trim(ac, at.LevelFlight(speed=53.64)))
+    seen = {}
+    original = Figure.savefig
+    monkeypatch.setattr(Figure, "savefig", lambda self, *a, **k: (seen.setdefault("fig", self),
+                                                                  original(self, *a, **k)))
+    pole_plot(lin.modes, tmp_path / "p.png", "navion")
+    fig = seen["fig"]
+    assert len(fig.axes) == 2 and "slow" in fig.axes[1].get_title()
+    labels = [t.get_text() for ax in fig.axes for t in ax.texts]
+    assert "phugoid" in [t.get_text() for t in fig.axes[1].texts]          # slow modes labelled apart
+    assert "phugoid" not in [t.get_text() for t in fig.axes[0].texts]
+    assert not any(n in labels for n in ("neutral north", "heading", "altitude"))
+    legend = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert "short period" in legend and "neutral (4)" in legend
+
+
+def test_mode_table_prints_a_dash_for_neutral_damping_and_a_legend():
+    import aerotrim as at
+    ac = at.load("navion")
+    lin = at.linearize(ac, at.trim(ac, at.LevelFlight(speed=53.64)))
+    text = str(lin.modes)
+    assert "nan" not in text and "zeta: damping ratio" in text
+    row = next(line for line in text.splitlines() if line.startswith("neutral north"))
+    assert row.split()[5] == "-"                      # name, name, re, im, omega_n, zeta
+    assert "magnitudes:" in lin.modes.by_name("phugoid").table(legend=True)
