@@ -1,5 +1,5 @@
-"""Shared pieces of the command line: argument types that refuse inf/NaN and absurd counts, the
-"flag does nothing here" check, and output destinations (checked first, written atomically,
+"""Shared pieces of the command line: argument types that refuse inf/NaN and absurd counts,
+numerical-noise rounding of printed tables, and output destinations (checked first, written atomically,
 never overwritten without ``--force``)."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ from ..errors import InputError
 from ..io.output import atomic_path, check_destination, check_directory
 
 __all__ = ["clean_noise", "NOISE", "finite_float", "positive_float", "nonnegative_float", "count", "small_count", "speeds_triple",
-           "refuse_unused", "add_force", "out_file", "atomic_path", "check_directory",
+           "add_force", "out_file", "atomic_path", "check_directory",
            "MAX_COUNT"]
 
 #: printed trim values below this magnitude are numerical noise and print as 0
@@ -107,25 +107,6 @@ def speeds_triple(values, field="--speeds"):
                          f"START STOP COUNT with 0 < START < STOP (m/s) and an integer "
                          f"2 <= COUNT <= {MAX_COUNT}")
     return (float(start), float(stop), int(n))
-
-
-def refuse_unused(args, parser_defaults, flags, why):
-    """Refuse flags given with a value different from their default: they would do nothing.
-
-    Parameters
-    ----------
-    args : argparse.Namespace
-    parser_defaults : dict
-        ``dest -> default`` of the flags.
-    flags : iterable of str
-        Option strings (``"--root-angle"``) to check.
-    why : str
-        The reason, completing "``--flag`` does nothing ...".
-    """
-    for flag in flags:
-        dest = flag.lstrip("-").replace("-", "_")
-        if getattr(args, dest, None) != parser_defaults.get(dest):
-            raise InputError(flag, getattr(args, dest), f"to be left out: it does nothing {why}")
 
 
 def add_force(p):
