@@ -11,8 +11,8 @@ import re
 from ..errors import InputError
 from ..io.output import atomic_path, check_destination, check_directory
 
-__all__ = ["clean_noise", "NOISE", "finite_float", "positive_float", "nonnegative_float", "count", "small_count", "speeds_triple",
-           "add_force", "out_file", "atomic_path", "check_directory",
+__all__ = ["clean_noise", "NOISE", "finite_float", "positive_float", "nonnegative_float", "count",
+           "small_count", "speeds_triple", "add_force", "out_file", "atomic_path", "check_directory",
            "MAX_COUNT"]
 
 #: printed trim values below this magnitude are numerical noise and print as 0
