@@ -235,3 +235,24 @@ def test_variable_projection_reaches_at_least_the_joint_levenberg_marquardt_erro
         assert vp["weighted_error_optimised"] <= lm["weighted_error_optimised"] * (1 + 1e-9) + 1e-12
     with pytest.raises(InputError):
         rfa.minimum_state(g2, lags=2, optimise_roots=True, root_optimiser="bogus")
+
+
+def test_default_constraints_keep_q0_on_every_column_with_gust_or_control_columns():
+    """Issue 17: with a gust (or control) column the default fit keeps Q~(0) = Q(0) on every column
+    (static aeroelastic stiffness and static gust force; Karpel's constraint, seed 004), also through
+    the root optimisation; structural columns alone stay unconstrained."""
+    rng = np.random.default_rng(12)
+    k = np.concatenate([[0.0], np.geomspace(0.01, 2.0, 18)])
+    C = theodorsen(k)[:, None, None]
+    Q = C * rng.normal(size=(1, 2, 3)) + 0.3j * k[:, None, None] * rng.normal(size=(1, 2, 3))
+    gaf = GAF(k, Q, 1.0, 0.0, {"structural": [0, 1], "gust": [2]})
+    for opt in (False, True):
+        fit = rfa.minimum_state(gaf, lags=2, optimise_roots=opt)
+        assert fit.history["constraints"] == [1, 1, 1]
+        assert np.all(fit.static_errors < 1e-10)
+    plain = rfa.minimum_state(GAF(k, Q[:, :, :2], 1.0), lags=2)
+    assert plain.history["constraints"] == [0, 0]
+    assert rfa.minimum_state(gaf, lags=2, constraints=[0, 0, 1]).static_errors[2] < 1e-10
+    assert rfa.roger(gaf, lags=2).history["constraints"] == [1, 1, 1]
+    with pytest.raises(InputError):
+        rfa.minimum_state(gaf, lags=2, constraints=[1, 1])

@@ -9,8 +9,9 @@
 >>> fit.save("fit.npz")          # arrays A0, A1, A2, D, E, R
 
 * :func:`roger` - Roger's per-term least squares, ``n_lags x n_cols`` states.
-* :func:`minimum_state` - Karpel's minimum-state fit, ``n_lags`` states, 0-3 constraints, weights,
-  lag-root optimisation.
+* :func:`minimum_state` - Karpel's minimum-state fit, ``n_lags`` states, 0-3 constraints per column
+  (default: ``Q~(0) = Q(0)`` on every column when control or gust columns are fitted), weights,
+  lag-root optimisation by variable projection (:mod:`aerotrim.rfa.varpro`).
 * :func:`weights` - none / normalised / physical weights (Eqs. 33, 35, 37).
 """
 
