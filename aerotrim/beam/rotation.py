@@ -21,7 +21,7 @@ from math import factorial
 
 import casadi as ca
 
-__all__ = ["skew", "element_maps", "axis_rotation"]
+__all__ = ["skew", "element_maps", "element_maps_function", "axis_rotation"]
 
 _SERIES_LIMIT = 1e-2
 _TERMS = 7
@@ -75,6 +75,22 @@ def element_maps(strain, s):
     T = ca.SX.eye(3) + _f(x, 2) * A + _f(x, 3) * A2
     d = (1 + strain[0]) * s * T[:, 0]
     return R, d
+
+
+_MAPS = []
+
+
+def element_maps_function():
+    """CasADi Function ``(strain (4), s) -> (R (3x3), d (3,))`` of :func:`element_maps` (cached).
+
+    Called with SX arguments it inlines the same expression graph as :func:`element_maps`, but
+    builds it in C++: a model's kinematics of many elements is built several times faster.
+    """
+    if not _MAPS:
+        e, s = ca.SX.sym("strain", 4), ca.SX.sym("s")
+        R, d = element_maps(e, s)
+        _MAPS.append(ca.Function("element_maps", [e, s], [R, d]))
+    return _MAPS[0]
 
 
 def axis_rotation(axis, angle):

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import InputError
 from .members import DistributedLoad, LumpedMass, Member, PointLoad
-from .rotation import axis_rotation, element_maps, skew
+from .rotation import axis_rotation, element_maps_function, skew
 
 __all__ = ["BeamStructure", "Point", "hmat", "moment_hforce"]
 
@@ -206,6 +206,7 @@ class BeamStructure:
             Nose-up rotation of the root frame about the body y axis (rad).
         """
         root = ca.mtimes(axis_rotation(1, root_angle), ca.DM(np.eye(3)))
+        element_maps = element_maps_function()
         P = self.n_points
         H = [None] * P
         tips = {}
