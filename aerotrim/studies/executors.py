@@ -205,8 +205,15 @@ class Dask:
         from distributed import Client, LocalCluster
         t0 = time.perf_counter()
         if self.local:
-            self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=1, processes=True,
-                                        dashboard_address=None, silence_logs=logging.CRITICAL)
+            # the worker processes inherit an ignored SIGINT: a Ctrl-C at the terminal reaches
+            # the whole process group, and only this process should handle it
+            old = _ignore_sigint()
+            try:
+                self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=1,
+                                            processes=True, dashboard_address=None,
+                                            silence_logs=logging.CRITICAL)
+            finally:
+                _restore_sigint(old)
             self.client = Client(self.cluster)
         else:
             try:
@@ -263,6 +270,21 @@ class Dask:
             except Exception:  # pragma: no cover
                 pass
             self.cluster = None
+
+
+def _ignore_sigint():
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    try:
+        return signal.signal(signal.SIGINT, signal.SIG_IGN)
+    except (ValueError, OSError):  # pragma: no cover
+        return None
+
+
+def _restore_sigint(old):
+    if old is not None:
+        signal.signal(signal.SIGINT, old)
 
 
 def _limit_threads_remote():

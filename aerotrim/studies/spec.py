@@ -118,15 +118,27 @@ def read_study(name):
     Raises :class:`~aerotrim.errors.InputError` naming the file, the table and the key for
     unknown or mistyped entries.
     """
-    from ..problems import problem_path
+    import difflib
+    from ..problems import list_problems, problem_path
     p = Path(str(name)).expanduser()
-    if p.suffix != ".toml" and "/" not in str(name) and not p.exists():
+    candidates = [str(name)] if p.suffix == ".toml" or "/" in str(name) else \
+        [f"studies/{name}", str(name)]
+    path = None
+    for cand in candidates:
         try:
-            path = problem_path(f"studies/{name}")
+            path = problem_path(cand)
+            break
         except InputError:
-            path = problem_path(name)
-    else:
-        path = problem_path(name)
+            continue
+    if path is None:
+        if p.suffix == ".toml":
+            raise InputError("study", str(name), "an existing .toml file (no such file)")
+        studies = [n for n in list_problems() if n.startswith("studies/")]
+        close = difflib.get_close_matches(str(name), studies + [s.split("/", 1)[1] for s in studies],
+                                          n=1, cutoff=0.5)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        raise InputError("study", str(name), f"a study .toml file or a built-in study ({hint}"
+                                             f"{', '.join(studies)})")
     try:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)

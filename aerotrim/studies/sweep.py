@@ -82,7 +82,10 @@ class RunStats:
                                                "build_times", "interrupted")}
 
     def __str__(self):
-        per = self.case_time / self.ran * 1e3 if self.ran else float("nan")
+        if not self.ran:
+            return (f"nothing to compute: the {self.skipped} cases had finished before "
+                    "(resumed store)")
+        per = self.case_time / self.ran * 1e3
         build = f", model build {max(self.build_times):.3g} s per worker" if self.build_times else ""
         return (f"{self.ran} cases computed ({self.failed} failed), {self.skipped} finished before; "
                 f"{self.wall:.3g} s wall on {self.workers} worker(s) ({self.executor}), "
@@ -280,6 +283,36 @@ class Sweep:
         return StudyResults(self, rows, stats, path)
 
 
+#: units of the inputs and results aerotrim knows by name (SI; "-" dimensionless)
+_UNITS = {"speed": "m/s", "altitude": "m", "climb_angle": "rad", "heading": "rad",
+          "bank_angle": "rad", "load_factor": "-", "root_angle": "rad", "density": "kg/m^3",
+          "airspeed": "m/s", "alpha": "rad", "beta": "rad", "gamma": "rad", "theta": "rad",
+          "phi": "rad", "psi_dot": "rad/s", "elevator": "rad", "aileron": "rad", "rudder": "rad",
+          "throttle": "-", "thrust": "N", "dynamic_pressure": "Pa", "CL": "-", "CD": "-",
+          "flutter_speed": "m/s", "flutter_frequency": "rad/s", "divergence_speed": "m/s",
+          "ase_flutter_speed": "m/s", "ase_flutter_frequency": "rad/s",
+          "ase_divergence_speed": "m/s", "tip_vertical_displacement": "m", "tip_twist": "rad",
+          "final_time": "s", "mass": "kg", "EI": "N m^2", "GJ": "N m^2"}
+
+
+def unit_of(name, spec=None):
+    """The unit of an input or result by name ("" when unknown)."""
+    if spec is not None and "unit" in spec.get("inputs", {}).get(name, {}):
+        return spec["inputs"][name]["unit"]
+    if name in _UNITS:
+        return _UNITS[name]
+    for suffix, unit in (("_omega_n", "rad/s"), ("_imag", "rad/s"), ("_real", "1/s"),
+                         ("_zeta", "-")):
+        if name.endswith(suffix):
+            return unit
+    return ""
+
+
+def _label(name, spec):
+    unit = unit_of(name, spec)
+    return f"{name} ({unit})" if unit and unit != "-" else name
+
+
 def _fmt(v):
     if v is None:
         return "-"
@@ -356,18 +389,25 @@ class StudyResults:
             lines.append("  " + str(self.stats))
         names = [k for k in self.result_names
                  if any(isinstance((r["outputs"] or {}).get(k), float) for r in self.ok)]
+        zero = [k for k in names if all(abs(r["outputs"][k]) < 1e-12 for r in self.ok
+                                        if isinstance(r["outputs"].get(k), float))]
+        names = [k for k in names if k not in zero]
         if names:
             w = max(12, max(len(k) for k in names[:max_results]))
-            lines.append(f"  {'result':<{w}s} {'min':>12s} {'max':>12s} {'mean':>12s}  at min")
+            lines.append(f"  {'result':<{w}s} {'unit':<6s} {'min':>12s} {'max':>12s} {'mean':>12s}"
+                         "  at min")
             for k in names[:max_results]:
                 vals = [(r["outputs"][k], r) for r in self.ok
                         if isinstance((r["outputs"] or {}).get(k), float)]
                 v = np.array([x for x, _ in vals])
                 at = vals[int(np.argmin(v))][1]["inputs"]
                 where = ", ".join(f"{a}={_fmt(b)}" for a, b in at.items())
-                lines.append(f"  {k:<{w}s} {v.min():12.6g} {v.max():12.6g} {v.mean():12.6g}  {where}")
+                lines.append(f"  {k:<{w}s} {unit_of(k, self.sweep.spec):<6s} {v.min():12.6g} "
+                             f"{v.max():12.6g} {v.mean():12.6g}  {where}")
             if len(names) > max_results:
                 lines.append(f"  ... and {len(names) - max_results} more results in the store")
+        if zero:
+            lines.append(f"  zero to round-off (|value| < 1e-12) in every case: {', '.join(zero)}")
         reasons = collections.Counter(r["message"] for r in self.failed)
         if reasons:
             lines.append("  failures:")
@@ -405,6 +445,7 @@ class StudyResults:
         if y not in self.result_names:
             raise InputError("plot result", y, f"a result of the study ({', '.join(self.result_names[:20])})")
         rows = [r for r in self.ok if isinstance(r["outputs"].get(y), float)]
+        spec = self.sweep.spec
         fig, ax = plt.subplots(figsize=(6.4, 4.4))
         if by is not None and contour:
             xs = sorted({r["inputs"][x] for r in rows})
@@ -413,8 +454,8 @@ class StudyResults:
             for r in rows:
                 Z[ys.index(r["inputs"][by]), xs.index(r["inputs"][x])] = r["outputs"][y]
             cs = ax.contourf(xs, ys, Z, levels=12)
-            fig.colorbar(cs, ax=ax, label=y)
-            ax.set_ylabel(by)
+            fig.colorbar(cs, ax=ax, label=_label(y, spec))
+            ax.set_ylabel(_label(by, spec))
         else:
             groups = collections.OrderedDict()
             for r in rows:
@@ -425,11 +466,14 @@ class StudyResults:
                         label=None if by is None else f"{by} = {_fmt(key)}")
             if by is not None:
                 ax.legend(fontsize=8)
-            ax.set_ylabel(y)
-            failed = [r for r in self.failed if r["inputs"].get(x) is not None]
-            if failed:
-                ax.plot([r["inputs"][x] for r in failed], [np.nan] * len(failed))
-        ax.set_xlabel(x)
+            ax.set_ylabel(_label(y, spec))
+            failed = [r for r in self.failed if isinstance(r["inputs"].get(x), float)]
+            if failed:                   # failed cases: marked on the axis
+                ax.plot([r["inputs"][x] for r in failed], [0.0] * len(failed), "x", color="red",
+                        transform=ax.get_xaxis_transform(), clip_on=False,
+                        label=f"failed ({len(failed)})")
+                ax.legend(fontsize=8)
+        ax.set_xlabel(_label(x, spec))
         ax.set_title(f"{self.sweep.name}: {y}")
         ax.grid(True, alpha=0.3)
         fig.tight_layout()
