@@ -14,18 +14,21 @@ at 8, 16, 32, 64 and 128 elements (n_strains = 4 n), median of ``--repeats`` run
   ``FlexibleWing.equilibrium`` (Newton, exact Jacobian every iteration, tolerance 1e-10 of the
   initial residual) with its pieces prebuilt ("solve") and from a cold wing ("+build"), against
   ``scipy.optimize.fsolve`` (MINPACK hybrd: forward-difference Jacobian + Broyden updates) on the
-  prebuilt ``static_r`` from the same start, to the same final residual or better (``xtol``
-  1e-13), neither rebuilt inside the timing. Both run with one BLAS thread.
+  prebuilt ``static_r`` from the same start, with the loosest ``xtol`` (1e-10, 1e-12, 1e-13) that
+  meets Newton's tolerance, neither rebuilt inside the timing. Both run with one BLAS thread. The
+  solve ratios are also given in process CPU time (robust on a shared, loaded machine).
 
 Growth factors are printed against the previous element count (O(n) growth gives 2x per doubling,
 O(n^2) 4x). ``--legacy`` adds the previous exact Jacobian (``jacobian_function`` on the SX residual:
 symbolic up to 96 strains, mapped forward mode beyond) for the before/after figure.
 
-Run:  python benchmarks/scaling.py [--elements 8 16 32 64 128] [--repeats 3] [--legacy]
+Run:  python benchmarks/scaling.py [--elements 8 16 32 64 128] [--repeats 5] [--legacy]
 """
 
 import argparse
+import statistics
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +42,17 @@ import aerotrim as at  # noqa: E402
 from aerotrim.beam.tangent import Buffered  # noqa: E402
 
 SPEED, ROOT_ANGLE = 25.0, 0.02
+
+
+def cpu_median(fn, repeats):
+    """Median process CPU time (s) of ``repeats`` calls: insensitive to other jobs on a loaded
+    machine (all work here is single-threaded)."""
+    times = []
+    for _ in range(max(int(repeats), 3)):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
+    return statistics.median(times)
 
 
 def fd_jacobian(fun, x, rel=1e-7):
@@ -79,18 +93,29 @@ def case(n, repeats, legacy):
             row["legacy Jacobian"], _ = median_time(lambda: old(x, u, p), repeats)
         assert np.abs(r_ch - r_ref).max() <= 1e-9 * np.abs(r_ref).max()
         row["J vs FD"] = float(np.abs(J - J_fd).max() / np.abs(J).max())
-        row["solve"], eq = median_time(lambda: wing.equilibrium(speed=SPEED, root_angle=ROOT_ANGLE),
-                                       repeats)
+        solve = lambda: wing.equilibrium(speed=SPEED, root_angle=ROOT_ANGLE)
+        row["solve"], eq = median_time(solve, repeats)
 
         def cold():
             wing._cache_static = None
+            wing.structure._chain = None
             return wing.equilibrium(speed=SPEED, root_angle=ROOT_ANGLE)
         row["solve+build"], _ = median_time(cold, repeats)
         wing._static()["r"] = r_sx
+        tol = 1e-10 * max(1.0, float(np.abs(fun(wing.structure.initial_strain)).max()))
         r_newton = float(np.abs(fun(eq.eps)).max())
         x0 = wing.structure.initial_strain.copy()
-        row["fsolve+FD"], (xs, info, ier, _) = median_time(
-            lambda: fsolve(fun, x0, full_output=True, xtol=1e-13), repeats)
+        for xtol in (1e-10, 1e-12, 1e-13):        # the loosest fsolve setting meeting Newton's tolerance
+            baseline = lambda: fsolve(fun, x0, full_output=True, xtol=xtol)
+            xs, info, ier, _ = baseline()
+            if np.abs(fun(xs)).max() <= tol:
+                break
+        row["fsolve+FD"], (xs, info, ier, _) = median_time(baseline, repeats)
+        row["xtol"] = xtol
+        row["cpu solve"] = cpu_median(solve, repeats)
+        row["cpu solve+build"] = cpu_median(cold, repeats)
+        row["cpu fsolve+FD"] = cpu_median(baseline, repeats)
+        wing._static()["r"] = r_sx
     row["it"], row["fsolve nfev"] = eq.iterations, info["nfev"]
     row["|r| newton"], row["|r| fsolve"] = r_newton, float(np.abs(fun(xs)).max())
     row["tip"] = eq.tip_vertical_displacement
@@ -101,7 +126,7 @@ def case(n, repeats, legacy):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--elements", type=int, nargs="+", default=[8, 16, 32, 64, 128])
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--legacy", action="store_true", help="also time the previous exact Jacobian")
     args = ap.parse_args()
     header("aerotrim benchmark: strain-based beam wing against the element count (issue 9)")
@@ -126,13 +151,16 @@ def main():
         prev = r
     print("\nratios")
     print(f"{'elements':>8s} {'J/FD':>7s} {'J in residuals':>15s} {'fsolve/solve':>13s} "
-          f"{'fsolve/(solve+build)':>21s} {'Newton it':>9s} {'fsolve nfev':>11s} "
-          f"{'|r| Newton':>11s} {'|r| fsolve':>11s} {'J-FD rel':>9s} {'eq diff':>8s} {'tip (m)':>8s}")
+          f"{'fsolve/(solve+build)':>21s} {'same, CPU time':>15s} {'Newton it':>9s} "
+          f"{'fsolve nfev':>11s} {'xtol':>6s} {'|r| Newton':>11s} {'|r| fsolve':>11s} {'J-FD rel':>9s} "
+          f"{'eq diff':>8s} {'tip (m)':>8s}")
     for r in rows:
+        cpu = f"{r['cpu fsolve+FD'] / r['cpu solve']:.1f} / {r['cpu fsolve+FD'] / r['cpu solve+build']:.1f}"
         print(f"{r['elements']:8d} {r['exact Jacobian'] / r['FD Jacobian']:7.3f} "
               f"{r['exact Jacobian'] / r['residual (SX)']:15.1f} "
               f"{r['fsolve+FD'] / r['solve']:13.1f} {r['fsolve+FD'] / r['solve+build']:21.1f} "
-              f"{r['it']:9d} {r['fsolve nfev']:11d} {r['|r| newton']:11.2e} {r['|r| fsolve']:11.2e} "
+              f"{cpu:>15s} {r['it']:9d} {r['fsolve nfev']:11d} {r['xtol']:6.0e} "
+              f"{r['|r| newton']:11.2e} {r['|r| fsolve']:11.2e} "
               f"{r['J vs FD']:9.1e} {r['same eq']:8.1e} {r['tip']:8.4f}")
     print("targets (issue 9): J/FD <= 0.5 at 32, 64, 128 elements; at 64 elements fsolve/solve >= 5 "
           "and fsolve/(solve+build) >= 2; load O(n)")
