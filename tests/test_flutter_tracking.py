@@ -86,6 +86,19 @@ def test_the_sweep_is_built_once_per_system_and_rebuilt_for_a_new_modal_model():
     assert ss.sweep_for(wing, "peters", 6) is not sw
 
 
+def test_a_system_stays_picklable_after_a_sweep_and_its_cache_goes_with_it():
+    import gc
+    import pickle
+    wing = at.load("goland_wing")
+    at.flutter(wing, method="state-space", aero="peters", speeds=(100.0, 150.0, 6))
+    assert pickle.loads(pickle.dumps(wing)).n_modes == wing.n_modes
+    key = id(wing)
+    assert key in ss._SWEEPS
+    del wing
+    gc.collect()
+    assert key not in ss._SWEEPS
+
+
 def test_unknown_tracking_is_an_input_error(systems):
     with pytest.raises(at.InputError, match="tracking"):
         at.flutter(systems["typical_section_hp"], method="state-space", aero="peters", tracking="x")

@@ -25,6 +25,7 @@ are then followed by eigenvalue continuation (shapes only where that is ambiguou
 from __future__ import annotations
 
 import threading
+import weakref
 
 import casadi as ca
 import numpy as np
@@ -130,10 +131,8 @@ class StateSpaceSweep:
         A = ca.substitute(-ca.jacobian(r, x), ca.vertcat(xd, x, u), zero)
         self._jac = ca.Function("linear_matrices", [p], [E, A])
         # nonzeros only, as dense columns: the form that maps over many parameter vectors cheaply
-        self._nz = ca.Function("linear_matrices_nz", [p], [ca.vertcat(*E.nonzeros()) if E.nnz() else
-                                                           ca.SX(0, 1),
-                                                           ca.vertcat(*A.nonzeros()) if A.nnz() else
-                                                           ca.SX(0, 1)])
+        self._nz = ca.Function("linear_matrices_nz", [p], [X.nz[:] if X.nnz() else ca.SX(0, 1)
+                                                           for X in (E, A)])
         self._pattern = [np.array(X.sparsity().get_triplet()) for X in (E, A)]
         self._maps = {}
         self._lock = threading.Lock()
@@ -228,23 +227,32 @@ class StateSpaceSweep:
         return out
 
 
-def sweep_for(system, aero="peters", n_inflow=6):
-    """The :class:`StateSpaceSweep` of a system's time-domain model, built once and kept on the system.
+#: id(system) -> (weak reference to the system, {(aero, n_inflow): (modal, aero_matrices, sweep)});
+#: kept here, not on the system, so that systems stay picklable (CasADi SX is not, by default)
+_SWEEPS = {}
 
-    The cache is keyed by ``aero`` and ``n_inflow`` and checks that the system's ``modal`` and
-    ``aero_matrices`` are still the objects the model was built from.
+
+def sweep_for(system, aero="peters", n_inflow=6):
+    """The :class:`StateSpaceSweep` of a system's time-domain model, built once per system.
+
+    The cache is keyed by ``aero`` and ``n_inflow``, holds the system only weakly (an entry goes
+    with its system) and checks that the system's ``modal`` and ``aero_matrices`` are still the
+    objects the model was built from.
     """
     modal, sa = system.modal, system.aero_matrices
     key = (aero, int(n_inflow))
-    try:
-        cache = vars(system).setdefault("_statespace_sweeps", {})
-    except TypeError:        # no instance dict: build every time
-        cache = {}
-    hit = cache.get(key)
+    entry = _SWEEPS.get(id(system))
+    if entry is None or entry[0]() is not system:
+        try:
+            ref = weakref.ref(system, lambda _, i=id(system): _SWEEPS.pop(i, None))
+        except TypeError:        # no weak references to this object: build every time
+            return StateSpaceSweep(aeroelastic_model(system, aero, n_inflow), modal.n_modes)
+        entry = _SWEEPS[id(system)] = (ref, {})
+    hit = entry[1].get(key)
     if hit is not None and hit[0] is modal and hit[1] is sa:
         return hit[2]
     sw = StateSpaceSweep(aeroelastic_model(system, aero, n_inflow), modal.n_modes)
-    cache[key] = (modal, sa, sw)
+    entry[1][key] = (modal, sa, sw)
     return sw
 
 
