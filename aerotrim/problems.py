@@ -31,6 +31,7 @@ BUILDERS = {
     "typical_section": "aerotrim.structures.typical_section:from_problem",
     "clamped_wing": "aerotrim.structures.clamped_wing:from_problem",
     "flexible_wing": "aerotrim.beam.flexible_wing:from_problem",
+    "flexible_aircraft": "aerotrim.aircraft.flexible_problem:from_problem",
     "manoeuvre": "aerotrim.ocp.spec:from_problem",
     "nastran_modal": "aerotrim.structures.nastran_modal:from_problem",
 }

@@ -1,0 +1,674 @@
+"""A free-flying very flexible aircraft as one :class:`aerotrim.Model` (seed 001, Su & Cesnik, NAST).
+
+Body frame B at a reference point O (in general not the centre of mass; for the built-in Helios the
+wing centre on the spar), body axes x forward, y right, z down. States:
+
+* ``u, v, w`` (m/s) velocity of O and ``p, q, r`` (rad/s) angular velocity, body axes (``beta``);
+* attitude: unit quaternion ``q0..q3`` (scalar first, unit norm declared as an invariant) or
+  3-2-1 Euler angles ``phi, theta, psi`` (``attitude="euler"``);
+* ``north, east`` (m) and ``altitude`` (m, positive up) of O;
+* element strains ``<member>_e<k>_<ext|twist|flap|chord>`` of every beam member and their rates
+  ``..._dot`` (see :mod:`aerotrim.beam.members`);
+* Peters inflow states ``lam_<strip>_<i>`` (m/s) of every lifting strip with ``inflow_states > 0``.
+
+Equations (virtual work over the points of :class:`aerotrim.beam.BeamStructure`, each point carrying
+``h = (p, w_x, w_y, w_z)`` in body axes and a generalised inertia ``Q``)::
+
+    J_he^T (Q a - F) + K_s (eps - eps0) + C eps' = 0        (strains)
+    J_hb^T (Q a - F) = 0                                     (6 body equations about O)
+
+``a`` is the inertial acceleration of every vector of ``h`` in body components,
+``a = d/dt(h'_B) + omega x h'_B`` with ``h'_B = J_he eps' + J_hb beta`` (so ``M(eps)`` couples
+``eps''`` and ``beta'``, and the gyroscopic and centrifugal terms follow exactly), ``K_s`` is the
+beam stiffness times the parameter ``stiffness_scale`` (1e4 makes the aircraft effectively rigid)
+and ``F`` the generalised external forces: gravity ``g_B = R_EB (0, 0, g)`` on every mass, strip
+aerodynamics, pod aerodynamics and engine thrust. Together these are seed 001's
+``M(eps) [eps''; beta'] + C [eps'; beta] + K [eps; b] = R``. Quaternion / Euler kinematics and
+``P_B' = C^GB v_B`` close the system.
+
+Aerodynamics: every lifting strip (element mid-point) uses :func:`aerotrim.beam.strip.strip_function`
+with its *local* air-relative velocity ``p'_B - R_EB (w_uniform + w_strip)`` (body motion + elastic
+motion + wind) and the strip frame's inertial rates (so the pitch rate and plunge of the body enter
+exactly); the airspeed argument of the strip is 0 because the free stream is in the velocities.
+The strip loads are invariant under a common rotation of all their vectors, which is why the body
+components of inertial rates are the right inputs. The rate of the wind itself is not included in
+the apparent-mass and inflow terms (the gust enters the circulatory lift quasi-steadily).
+
+Rigid parts (:class:`RigidPart`: pods, booms, payload bays) hang rigidly from a beam node: point
+masses and their own strip aerodynamics (a vertical pod makes side force with sideslip and drag).
+The payload (kg) is the model parameter ``payload`` at the rigid part flagged ``payload=True``.
+Engines (:class:`Engine`) push along the local member axis towards the leading edge (``w_y``) at a
+node; their thrust is ``thrust_max * sum(gain * control)`` over named throttle groups (default
+``throttle`` for all engines together). Flaps are grouped into named controls
+(:class:`ControlGroup`): ``flap`` (symmetric) and ``aileron`` (antisymmetric) for the Helios.
+
+Disturbances: the uniform wind ``wind_north, wind_east, wind_down`` (m/s, Earth axes, acting at
+O and on every strip) and one wind per strip ``wind_<strip>_north/east/down``; :attr:`wind_points`
+lists the strips (their wind names and their Earth-position outputs ``<strip>_north``,
+``<strip>_east``, ``<strip>_altitude``) so gust fields are sampled at every strip.
+
+Outputs: the flight outputs of :func:`aerotrim.aircraft.rigid_body.rigid_body` at O (airspeed,
+alpha, beta, alpha_dot, phi, theta, psi and their rates, climb_rate, gamma, dynamic_pressure,
+density, load_factor ``-F_z / (m g)`` with ``F`` the non-gravitational body force, specific
+forces), ``model.flight`` a :class:`~aerotrim.aircraft.rigid_body.FlightSignals`, plus
+``thrust_<engine>`` (N), ``thrust`` (N, total), ``tip_x/y/z`` (m, body axes), ``tip_deflection``
+(m, upward tip displacement from the undeformed shape), ``root_bending`` (N m, flatwise moment of
+the first element of the first member) and ``total_mass`` (kg).
+
+Steady flight: at.trim's flight conditions hold the body equations steady; the elastic and inflow
+states also need ``der = 0``. :func:`trim` and :func:`trim_payload` (this module) add those
+equations (:meth:`FlexibleAircraft.steady_equations`) as one vector user equation on the cached
+trim structure and otherwise call :class:`aerotrim.trim.TrimProblem` unchanged.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from .. import frames
+from ..atmosphere import G0, density
+from ..errors import InputError
+from ..model import Model
+from ..wind.fields import WindPoint
+from ..beam.members import Aerofoil
+from ..beam.strip import strip_function
+from ..beam.structure import BeamStructure
+from .rigid_body import FlightSignals, WIND
+
+__all__ = ["FlexibleAircraft", "RigidPart", "Engine", "ControlGroup", "trim", "trim_payload"]
+
+_KIND = ("ext", "twist", "flap", "chord")
+
+
+@dataclass
+class RigidPart:
+    """A rigid part hanging from a beam node (a pod, boom or payload bay).
+
+    Parameters
+    ----------
+    name : str
+    member : str
+        Beam member carrying the part.
+    node : int
+        Node along it (0 = start, -1 = tip).
+    mass : float
+        Point mass (kg) at ``mass_offset``.
+    mass_offset : 3 floats
+        Position of the point mass from the node (m) in *body* axes of the undeformed aircraft
+        (Helios pods: ``(0, 0, 0.91)``, 0.91 m below the wing); it moves rigidly with the node.
+    inertia : 3x3 or 3 floats
+        Inertia tensor of the part about its mass centre, body axes (kg m^2).
+    length : float
+        Span of the part's aerodynamic strip (m); 0 for no aerodynamics.
+    aero : Aerofoil or None
+        Section properties of the part (Helios pods: cl_alpha 5, cd0 0.02).
+    span_direction : 3 floats
+        Direction of the part's span from the node, body axes, undeformed (``(0, 0, 1)``: down).
+    payload : bool
+        The model parameter ``payload`` (kg) is added to this part's point mass.
+    """
+
+    name: str
+    member: str
+    node: int = -1
+    mass: float = 0.0
+    mass_offset: tuple = (0.0, 0.0, 0.0)
+    inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    length: float = 0.0
+    aero: Aerofoil | None = None
+    span_direction: tuple = (0.0, 0.0, 1.0)
+    payload: bool = False
+
+    def __post_init__(self):
+        if not (isinstance(self.name, str) and self.name.isidentifier()):
+            raise InputError("rigid part name", self.name, "a Python identifier such as 'pod_centre'")
+        if not (math.isfinite(self.mass) and self.mass >= 0):
+            raise InputError(f"rigid part {self.name}: mass", self.mass, "a non-negative mass (kg)")
+        self.mass_offset = np.asarray(self.mass_offset, float)
+        J = np.asarray(self.inertia, float)
+        self.inertia = np.diag(J) if J.shape == (3,) else J
+        if self.mass_offset.shape != (3,) or self.inertia.shape != (3, 3):
+            raise InputError(f"rigid part {self.name}: mass_offset/inertia",
+                             (self.mass_offset.tolist(), self.inertia.tolist()),
+                             "3 coordinates (m) and a 3x3 (or 3 principal) inertia (kg m^2)")
+        d = np.asarray(self.span_direction, float)
+        if d.shape != (3,) or not np.linalg.norm(d) > 0:
+            raise InputError(f"rigid part {self.name}: span_direction", self.span_direction,
+                             "a non-zero 3-vector")
+        self.span_direction = d / np.linalg.norm(d)
+        if not self.length >= 0:
+            raise InputError(f"rigid part {self.name}: length", self.length, "a length >= 0 (m)")
+        if self.aero is not None and not isinstance(self.aero, Aerofoil):
+            raise InputError(f"rigid part {self.name}: aero", self.aero, "an aerotrim.beam.Aerofoil")
+
+
+@dataclass
+class Engine:
+    """A motor at a beam node, thrust along the local member axis ``w_y`` (towards the leading edge).
+
+    ``thrust = thrust_max * sum(gain * control)`` over ``groups`` (control name -> gain); default
+    ``{"throttle": 1.0}``.
+    """
+
+    name: str
+    member: str
+    node: int = -1
+    thrust_max: float = 100.0
+    groups: dict = field(default_factory=lambda: {"throttle": 1.0})
+
+    def __post_init__(self):
+        if not (isinstance(self.name, str) and self.name.isidentifier()):
+            raise InputError("engine name", self.name, "a Python identifier such as 'motor_centre'")
+        if not (math.isfinite(self.thrust_max) and self.thrust_max >= 0):
+            raise InputError(f"engine {self.name}: thrust_max", self.thrust_max, "a thrust >= 0 (N)")
+
+
+@dataclass
+class ControlGroup:
+    """A named flap control: member flap ``delta_m = sum(gain_m * control)`` (rad, trailing edge
+    down positive).
+
+    ``gains``: member name -> gain (symmetric flap: 1 on every lifting member; aileron: +1 on the
+    left, -1 on the right, so a positive aileron rolls right).
+    """
+
+    name: str
+    gains: dict
+    lower: float = -math.inf
+    upper: float = math.inf
+
+
+def _cross(a, b):
+    return ca.cross(a, b)
+
+
+def _local_frame(H0, k):
+    """Numeric position and frame (columns w_x, w_y, w_z) of point k in the undeformed H0."""
+    h = np.asarray(H0[12 * k:12 * k + 12], float).ravel()
+    return h[0:3], h[3:12].reshape(3, 3, order="F")
+
+
+def _rigid_map(r_local, R_local):
+    """12x12 matrix T with ``h_part = T h_node``: a point at ``r_local`` and a frame ``R_local``
+    (columns) given in the node's local axes move rigidly with the node."""
+    A = np.zeros((4, 4))
+    A[0, 0] = 1.0
+    A[0, 1:] = r_local
+    for j in range(3):
+        A[1 + j, 1:] = R_local[:, j]
+    return np.kron(A, np.eye(3))
+
+
+def _point_q(mass, r, J=None):
+    """Generalised 4x4 inertia of a rigid mass at ``r`` (local axes) with inertia ``J`` about its
+    centre (local axes): kinetic energy ``1/2 sum Q_kl h_k' . h_l'``."""
+    Q = np.zeros((4, 4))
+    Q[0, 0] = mass
+    Q[0, 1:] = Q[1:, 0] = mass * r
+    Q[1:, 1:] = mass * np.outer(r, r)
+    if J is not None:
+        Q[1:, 1:] += 0.5 * np.trace(J) * np.eye(3) - J
+    return Q
+
+
+class FlexibleAircraft(Model):
+    """A free-flying flexible aircraft (see the module docstring for states, equations, outputs).
+
+    Parameters
+    ----------
+    structure : BeamStructure
+        Beam members (root members start at O), with their own lumped masses.
+    aero : dict member -> Aerofoil
+        Lifting members.
+    rigid_parts : sequence of RigidPart
+    engines : sequence of Engine
+    control_groups : sequence of ControlGroup
+        Flap controls; default one ``flap`` on every lifting member.
+    body : dict or None
+        A rigid centre body fixed to B: ``mass`` (kg), ``cg`` (3, m from O), ``inertia`` (3x3 about
+        its cg, body axes, kg m^2).
+    payload : float
+        Default value of the ``payload`` parameter (kg).
+    attitude : {"quaternion", "euler"}
+    gravity : float
+        (m/s^2) along Earth z.
+    speed_scale : float
+        Nominal speed (m/s) (state scale and the guess of ``u``).
+    tip_member : str or None
+        Member whose last node is "the tip" (default: the last right-side member).
+    name, description : str
+    """
+
+    def __init__(self, structure, aero=None, rigid_parts=(), engines=(), control_groups=None,
+                 body=None, payload=0.0, attitude="quaternion", gravity=G0, speed_scale=10.0,
+                 tip_member=None, name="flexible_aircraft", description=""):
+        super().__init__(name, description)
+        if attitude not in ("euler", "quaternion"):
+            raise InputError("attitude", attitude, "'euler' or 'quaternion'")
+        if not isinstance(structure, BeamStructure):
+            raise InputError("structure", structure, "an aerotrim.beam.BeamStructure")
+        self.structure = st = structure
+        self.aero = dict(aero or {})
+        for k, a in self.aero.items():
+            st.member_index(k)
+            if not isinstance(a, Aerofoil):
+                raise InputError(f"aero of member {k}", a, "an aerotrim.beam.Aerofoil")
+        self.rigid_parts = list(rigid_parts)
+        self.engines = list(engines)
+        if control_groups is None:
+            control_groups = [ControlGroup("flap", {m: 1.0 for m in self.aero})] if self.aero else []
+        self.control_groups = list(control_groups)
+        for g in self.control_groups:
+            for mname in g.gains:
+                if mname not in self.aero:
+                    raise InputError(f"control {g.name}: member", mname,
+                                     f"a lifting member ({', '.join(self.aero)})")
+        if sum(p.payload for p in self.rigid_parts) > 1:
+            raise InputError("rigid parts", [p.name for p in self.rigid_parts if p.payload],
+                             "at most one part carrying the payload")
+        right = [m.name for i, m in enumerate(st.members) if st.side_sign[i] > 0]
+        self.tip_member = tip_member or (right[-1] if right else st.members[-1].name)
+        st.member_index(self.tip_member)
+        self.attitude = attitude
+        self._build(body, payload, gravity, speed_scale)
+
+    # ------------------------------------------------------------------ model assembly
+    def _build(self, body, payload, gravity, speed_scale):
+        st = self.structure
+        n = st.n_strains
+        P = st.n_points
+        # ---- states
+        u = self.state("u", "m/s", "body x velocity of O", scale=speed_scale, value=speed_scale)
+        v = self.state("v", "m/s", "body y velocity of O", scale=speed_scale)
+        w = self.state("w", "m/s", "body z velocity of O", scale=speed_scale)
+        pr = self.state("p", "rad/s", "roll rate")
+        qr = self.state("q", "rad/s", "pitch rate")
+        rr = self.state("r", "rad/s", "yaw rate")
+        if self.attitude == "euler":
+            phi = self.state("phi", "rad", "roll angle")
+            theta = self.state("theta", "rad", "pitch angle", lower=-math.pi / 2, upper=math.pi / 2)
+            psi = self.state("psi", "rad", "heading angle")
+            R_eb = frames.dcm_earth_to_body(phi, theta, psi)
+        else:
+            qs = [self.state(f"q{i}", "-", f"attitude quaternion component {i}",
+                             value=1.0 if i == 0 else 0.0) for i in range(4)]
+            R_eb = frames.quat_to_dcm(*qs)
+            phi, theta, psi = frames.quat_to_euler(*qs)
+        self.state("north", "m", "position north of O", scale=100.0)
+        self.state("east", "m", "position east of O", scale=100.0)
+        alt = self.state("altitude", "m", "altitude of O (positive up)", lower=0.0, upper=20000.0,
+                         scale=100.0)
+        self.strain_names = []
+        for m in st.members:
+            for e in range(m.elements):
+                self.strain_names += [f"{m.name}_e{e}_{k}" for k in _KIND]
+        eps = ca.vertcat(*[self.state(nm, "-" if nm.endswith("ext") else "1/m", "element strain",
+                                      value=float(st.initial_strain[i]))
+                           for i, nm in enumerate(self.strain_names)])
+        epsd_s = [self.state(nm + "_dot", "1/s" if nm.endswith("ext") else "1/(m s)", "strain rate")
+                  for nm in self.strain_names]
+        epsd = ca.vertcat(*epsd_s)
+        # ---- inputs and parameters
+        wind_o = ca.vertcat(*[self.disturbance(nm, "m/s", f"uniform wind, {nm[5:]} (Earth axes)")
+                              for nm in WIND])
+        flaps = {g.name: self.control(g.name, "rad", "flap group (trailing edge down positive)",
+                                      lower=g.lower, upper=g.upper) for g in self.control_groups}
+        throttle_names = []
+        for e in self.engines:
+            for gname in e.groups:
+                if gname not in throttle_names:
+                    throttle_names.append(gname)
+        thr = {}
+        for gname in throttle_names:
+            if gname in flaps:
+                raise InputError("engine group", gname, "a name not used by a flap control")
+            lo, hi = (0.0, 1.0) if gname == "throttle" else (-1.0, 1.0)
+            thr[gname] = self.control(gname, "-", "throttle group (thrust / thrust_max)", lower=lo,
+                                      upper=hi, value=0.5 if gname == "throttle" else 0.0)
+        m_pl = self.parameter("payload", float(payload), "kg", "payload mass at the payload part",
+                              lower=0.0)
+        g = self.parameter("g", float(gravity), "m/s^2", "gravitational acceleration")
+        k_scale = self.parameter("stiffness_scale", 1.0, "-",
+                                 "factor on the beam stiffness (1e4: effectively rigid)", lower=0.0)
+        tmax = {e.name: self.parameter(f"{e.name}_thrust_max", float(e.thrust_max), "N",
+                                       "thrust at full throttle") for e in self.engines}
+
+        vel = ca.vertcat(u, v, w)
+        om = ca.vertcat(pr, qr, rr)
+        beta = ca.vertcat(vel, om)
+        betad = ca.vertcat(*[self.der(s) for s in ("u", "v", "w", "p", "q", "r")])
+        epsdd = ca.vertcat(*[self.der(s) for s in epsd_s])
+        g_b = ca.mtimes(R_eb, ca.vertcat(0, 0, g))
+        rho = density(alt)
+
+        # ---- kinematics of every point, and of the rigid parts
+        H = st.kinematics(eps)
+        H0 = np.asarray(ca.Function("h0", [eps], [H])(st.initial_strain), float).ravel()
+        self._H0 = H0
+        Q = [ca.SX(st.point_inertia[k]) for k in range(P)]
+        extra_h = []               # (label, h (12,), Q (4x4 SX) or None, aero entry or None)
+        self._part_maps = {}
+        total_mass = ca.SX(float(st.point_inertia[:, 0, 0].sum()))
+        for part in self.rigid_parts:
+            k = st.node_index(part.member, part.node)
+            p0, C0 = _local_frame(H0, k)
+            r_loc = C0.T @ part.mass_offset
+            Qp = ca.SX(_point_q(part.mass, r_loc, C0.T @ part.inertia @ C0))
+            total_mass = total_mass + part.mass
+            if part.payload:
+                Qp = Qp + m_pl * ca.SX(_point_q(1.0, r_loc))
+                total_mass = total_mass + m_pl
+            Q[k] = Q[k] + Qp
+            if part.aero is not None and part.length > 0:
+                d = part.span_direction
+                x_fwd = C0[:, 1] - (C0[:, 1] @ d) * d           # chord: the node's chord, normal to span
+                x_fwd /= np.linalg.norm(x_fwd)
+                Cp = np.column_stack([d, x_fwd, np.cross(d, x_fwd)])
+                T = _rigid_map(C0.T @ (0.5 * part.length * d), C0.T @ Cp)
+                self._part_maps[part.name] = (k, T)
+        if body is not None:
+            Jb = np.asarray(body.get("inertia", np.zeros((3, 3))), float)
+            Jb = np.diag(Jb) if Jb.shape == (3,) else Jb
+            Qb = _point_q(float(body["mass"]), np.asarray(body.get("cg", (0, 0, 0)), float), Jb)
+            h_body = ca.SX(np.concatenate([np.zeros(3), np.eye(3).ravel(order="F")]))
+            extra_h.append(("body", h_body, ca.SX(Qb)))
+            total_mass = total_mass + float(body["mass"])
+        self._total_mass = total_mass
+
+        # inertial velocity h'_B = J_he eps' + J_hb beta and acceleration a = d/dt h'_B + w x h'_B
+        def body_rate(h):
+            out = [vel + _cross(om, h[0:3])]
+            out += [_cross(om, h[3 * i:3 * i + 3]) for i in (1, 2, 3)]
+            return ca.vertcat(*out)
+
+        Hd_el = ca.jtimes(H, eps, epsd)
+        Hb = ca.vertcat(*[body_rate(H[12 * k:12 * k + 12]) for k in range(P)])
+        Hd = Hd_el + Hb
+        Hd_t = ca.jtimes(Hd, eps, epsd) + ca.jtimes(Hd, epsd, epsdd) + ca.jtimes(Hd, beta, betad)
+        Hdd = Hd_t + ca.vertcat(*[ca.vertcat(*[_cross(om, Hd[12 * k + 3 * i:12 * k + 3 * i + 3])
+                                               for i in range(4)]) for k in range(P)])
+        extra_rates = []
+        for label, h, Qe in extra_h:
+            hd = body_rate(h)
+            hdd = ca.jtimes(hd, beta, betad) + ca.vertcat(*[_cross(om, hd[3 * i:3 * i + 3])
+                                                            for i in range(4)])
+            extra_rates.append((h, hd, hdd, Qe))
+
+        # ---- generalised forces at the points: gravity, inertia
+        def inertia_minus_gravity(hdd, Qk):
+            A = ca.reshape(hdd, 3, 4)
+            return ca.vec(ca.mtimes(A, Qk)) - ca.vec(ca.mtimes(g_b, Qk[0, :]))
+
+        R = [inertia_minus_gravity(Hdd[12 * k:12 * k + 12], Q[k]) if st.point_inertia[k].any()
+             or Q[k].nnz() else ca.SX.zeros(12) for k in range(P)]
+        F_ng = [ca.SX.zeros(12) for _ in range(P)]          # non-gravitational external forces
+
+        # ---- strip aerodynamics
+        wind_b_o = ca.mtimes(R_eb, wind_o)
+        self.strip_names = []
+        self.wind_points = []
+        inflow_res, lam_states = [], []
+        strip_positions = []
+        flap_of = {}
+        for mname in self.aero:
+            flap_of[mname] = sum((gr.gains.get(mname, 0.0) * flaps[gr.name]
+                                  for gr in self.control_groups), ca.SX(0))
+        funs = {}
+
+        def strip_load(label, aero_, side, h, hd, hdd, delta, dtip):
+            key = (id(aero_), side)
+            if key not in funs:
+                funs[key] = strip_function(aero_, side)
+            wn = ca.vertcat(*[self.disturbance(f"wind_{label}_{ax}", "m/s",
+                                               f"wind at strip {label}, {ax} (Earth axes)")
+                              for ax in ("north", "east", "down")])
+            wind_b = wind_b_o + ca.mtimes(R_eb, wn)
+            hd_air = ca.vertcat(hd[0:3] - wind_b, hd[3:12])
+            ni = aero_.inflow_states
+            lam = ca.vertcat(*[self.state(f"lam_{label}_{i + 1}", "m/s", "Peters inflow state")
+                               for i in range(ni)]) if ni else ca.SX(0, 1)
+            if ni:
+                lam_states.extend([f"lam_{label}_{i + 1}" for i in range(ni)])
+            lamd = ca.vertcat(*[self.der(f"lam_{label}_{i + 1}") for i in range(ni)]) if ni \
+                else ca.SX(0, 1)
+            Fh, res = funs[key](h, hd_air, hdd, lam, lamd, 0.0, rho, delta, dtip)
+            if ni:
+                inflow_res.append(([f"lam_{label}_{i + 1}" for i in range(ni)], res))
+            self.strip_names.append(label)
+            strip_positions.append((label, h[0:3]))
+            self.wind_points.append(WindPoint(label, tuple(f"wind_{label}_{ax}" for ax in
+                                                           ("north", "east", "down")),
+                                              (f"{label}_north", f"{label}_east",
+                                               f"{label}_altitude"), (1.0, 1.0, -1.0)))
+            return Fh
+
+        for k in st.strips:
+            pt = st.points[k]
+            m = st.members[pt.member]
+            if m.name not in self.aero:
+                continue
+            sl = slice(12 * k, 12 * k + 12)
+            Fh = strip_load(f"{m.name}_e{pt.element}", self.aero[m.name],
+                            float(st.side_sign[pt.member]), H[sl], Hd[sl], Hdd[sl],
+                            flap_of[m.name], m.length - pt.arc)
+            F_ng[k] = F_ng[k] + pt.weight * Fh
+        for part in self.rigid_parts:
+            if part.name not in self._part_maps:
+                continue
+            k, T = self._part_maps[part.name]
+            Td = ca.DM(T)
+            sl = slice(12 * k, 12 * k + 12)
+            Fh = strip_load(part.name, part.aero, 1.0, ca.mtimes(Td, H[sl]), ca.mtimes(Td, Hd[sl]),
+                            ca.mtimes(Td, Hdd[sl]), 0.0, 1e3)
+            F_ng[k] = F_ng[k] + part.length * ca.mtimes(Td.T, Fh)
+
+        # ---- engines: thrust along the node's w_y
+        thrusts = {}
+        for e in self.engines:
+            k = st.node_index(e.member, e.node)
+            T_e = tmax[e.name] * sum((gain * thr[gname] for gname, gain in e.groups.items()), ca.SX(0))
+            thrusts[e.name] = T_e
+            F_ng[k] = F_ng[k] + ca.vertcat(T_e * H[12 * k + 6:12 * k + 9], ca.SX.zeros(9))
+
+        # ---- equations
+        Rtot = ca.vertcat(*[R[k] - F_ng[k] for k in range(P)])
+        r_eps = ca.jtimes(H, eps, Rtot, True) \
+            + k_scale * ca.mtimes(ca.DM(st.stiffness), eps - ca.DM(st.initial_strain)) \
+            + ca.mtimes(ca.DM(st.damping), epsd)
+
+        def resultant(blocks_h):
+            f = ca.SX.zeros(3)
+            mo = ca.SX.zeros(3)
+            for h, Fk in blocks_h:
+                f = f + Fk[0:3]
+                mo = mo + _cross(h[0:3], Fk[0:3])
+                for i in (1, 2, 3):
+                    mo = mo + _cross(h[3 * i:3 * i + 3], Fk[3 * i:3 * i + 3])
+            return ca.vertcat(f, mo)
+
+        pts = [(H[12 * k:12 * k + 12], Rtot[12 * k:12 * k + 12]) for k in range(P)]
+        pts += [(h, inertia_minus_gravity(hdd, Qe)) for h, hd, hdd, Qe in extra_rates]
+        r_body = resultant(pts)
+        F_res = resultant([(H[12 * k:12 * k + 12], F_ng[k]) for k in range(P)])
+
+        self.set_implicit(["u", "v", "w", "p", "q", "r"], [r_body[i] for i in range(6)])
+        for i in range(n):
+            self.set_der(eps[i], epsd[i])
+        self.set_implicit(epsd_s, [r_eps[i] for i in range(n)])
+        for names, res in inflow_res:
+            self.set_implicit(names, [res[i] for i in range(res.numel())])
+        self.inflow_names = lam_states
+
+        phi_dot, theta_dot, psi_dot = frames.euler_rates(phi, theta, pr, qr, rr)
+        if self.attitude == "euler":
+            self.set_der("phi", phi_dot)
+            self.set_der("theta", theta_dot)
+            self.set_der("psi", psi_dot)
+        else:
+            for i, qd in enumerate(frames.quat_derivative(*qs, pr, qr, rr)):
+                self.set_der(f"q{i}", qd)
+            self.invariant("quaternion_norm", qs[0]**2 + qs[1]**2 + qs[2]**2 + qs[3]**2 - 1)
+        v_earth = ca.mtimes(R_eb.T, vel)
+        self.set_der("north", v_earth[0])
+        self.set_der("east", v_earth[1])
+        self.set_der("altitude", -v_earth[2])
+
+        # ---- outputs (the flight outputs of the rigid body, at O)
+        ua, va, wa = ca.vertsplit(vel - wind_b_o)
+        V = ca.sqrt(ua**2 + va**2 + wa**2)
+        climb_rate = -v_earth[2]
+        self.output("airspeed", V, "m/s", "true airspeed at O", scale=speed_scale)
+        self.output("alpha", ca.atan2(wa, ua), "rad", "angle of attack at O")
+        self.output("beta", ca.asin(va / V), "rad", "sideslip angle at O")
+        self.output("alpha_dot", (ua * self.der("w") - wa * self.der("u")) / (ua**2 + wa**2),
+                    "rad/s", "rate of change of angle of attack")
+        self.output("phi", phi, "rad", "roll angle (3-2-1)")
+        self.output("theta", theta, "rad", "pitch angle (3-2-1)")
+        self.output("psi", psi, "rad", "heading angle (3-2-1)")
+        self.output("phi_dot", phi_dot, "rad/s", "roll angle rate")
+        self.output("theta_dot", theta_dot, "rad/s", "pitch angle rate")
+        self.output("psi_dot", psi_dot, "rad/s", "heading rate (turn rate)")
+        self.output("climb_rate", climb_rate, "m/s", "rate of climb")
+        self.output("gamma", ca.asin(climb_rate / V), "rad", "flight-path angle (air-relative)")
+        self.output("dynamic_pressure", 0.5 * rho * V**2, "Pa", "dynamic pressure at O", scale=100.0)
+        self.output("density", rho, "kg/m^3", "ISA air density")
+        self.output("load_factor", -F_res[2] / (total_mass * g), "-",
+                    "body-z load factor -Z/(m g) (1 in level flight)")
+        for i, axis in enumerate("xyz"):
+            self.output(f"specific_force_{axis}", F_res[i] / total_mass, "m/s^2",
+                        f"non-gravitational body-{axis} acceleration")
+        self.output("total_mass", total_mass, "kg", "structure, rigid parts and payload")
+        for e in self.engines:
+            self.output(f"thrust_{e.name}", thrusts[e.name], "N", f"thrust of engine {e.name}")
+        if self.engines:
+            self.output("thrust", sum(thrusts.values(), ca.SX(0)), "N", "total thrust")
+        kt = st.node_index(self.tip_member, -1)
+        tip = H[12 * kt:12 * kt + 3]
+        for i, ax in enumerate("xyz"):
+            self.output(f"tip_{ax}", tip[i], "m", f"tip position {ax}_B")
+        self.output("tip_deflection", -(tip[2] - float(H0[12 * kt + 2])), "m",
+                    "upward tip displacement from the undeformed shape (body axes)")
+        m0 = st.members[0]
+        self.output("root_bending", k_scale * float(st.stiffness[2, 2] / m0.element_length)
+                    * (eps[2] - float(st.initial_strain[2])), "N m",
+                    "flatwise bending moment of the first element")
+        for label, p_b in strip_positions:
+            pe = ca.mtimes(R_eb.T, p_b)
+            self.output(f"{label}_north", self.expr("north") + pe[0], "m", "strip position north")
+            self.output(f"{label}_east", self.expr("east") + pe[1], "m", "strip position east")
+            self.output(f"{label}_altitude", alt - pe[2], "m", "strip altitude")
+
+        long_att = ("theta",) if self.attitude == "euler" else ("q0", "q2")
+        lat_att = ("phi", "psi") if self.attitude == "euler" else ("q1", "q3")
+        self.mode_groups = {
+            "longitudinal": ("u", "w", "q", "north", "altitude") + long_att,
+            "lateral": ("v", "p", "r", "east") + lat_att,
+            "speed": ("u",), "incidence": ("w",), "sideslip": ("v",), "roll": ("p",),
+            "heading": ("psi",) if self.attitude == "euler" else ("q3",), "altitude": ("altitude",),
+            "position": ("north", "east"),
+        }
+        self.flight = FlightSignals(attitude=self.attitude,
+                                    heading="psi" if self.attitude == "euler" else "q3")
+        self._steady_index = [self.state_index(s) for s in
+                              self.strain_names + [s + "_dot" for s in self.strain_names]
+                              + self.inflow_names]
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def elastic_states(self):
+        """Names of the strain, strain-rate and inflow states (held steady in a trim)."""
+        return [self.state_names[i] for i in self._steady_index]
+
+    def steady_equations(self, xdot, x, u, p):
+        """``der = 0`` of every strain, strain rate and inflow state: the equations a flight
+        condition adds for the elastic part (a user equation of :class:`aerotrim.trim.TrimProblem`)."""
+        return xdot[self._steady_index]
+
+    @property
+    def dynamics(self):
+        """CasADi Function ``f(x, u, p) -> xdot`` (exact): the residual is affine in ``xdot``
+        (``E(x) xdot + F0(x) = 0``), so ``xdot = -E^-1 F0`` by an MX linear solve."""
+        if "dynamics" not in self._cache:
+            X, U, Pp = (ca.MX.sym(k, nn) for k, nn in (("x", self.nx), ("u", self.nu),
+                                                         ("p", self.npar)))
+            xd = ca.SX.sym("xd", self.nx)
+            x, u, p = ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.npar)
+            r = self.residual(xd, x, u, p)
+            parts = ca.Function("affine_parts", [x, u, p],
+                                [ca.jacobian(r, xd), ca.substitute(r, xd, ca.DM.zeros(self.nx))])
+            E, F0 = parts(X, U, Pp)
+            self._cache["dynamics"] = ca.Function("dynamics", [X, U, Pp], [ca.solve(E, -F0)],
+                                                  ["x", "u", "p"], ["xdot"])
+        return self._cache["dynamics"]
+
+    def deformed_shape(self, x):
+        """Node positions (m, body axes) of every member at the state vector ``x``:
+        dict member -> (n_el + 1, 3) array."""
+        st = self.structure
+        eps = np.asarray(x, float).ravel()[[self.state_index(s) for s in self.strain_names]]
+        fn = self._cache.get("h_function")
+        if fn is None:
+            e = ca.SX.sym("eps", st.n_strains)
+            fn = self._cache["h_function"] = ca.Function("h", [e], [st.kinematics(e)])
+        H = np.asarray(fn(eps), float).ravel()
+        return {m.name: st.node_positions(H, m.name) for m in st.members}
+
+
+# ---------------------------------------------------------------------- steady flight
+def trim(aircraft, condition, *, fix=None, free=None, constraints=None, guess=None,
+         parameters=None, tol=1e-10, options=None, method="auto"):
+    """:func:`aerotrim.trim` of a :class:`FlexibleAircraft` with its elastic and inflow states held
+    steady (``der = 0``) as well: the same cached :class:`aerotrim.trim.TrimProblem`, with
+    :meth:`FlexibleAircraft.steady_equations` as one vector user equation ``elastic_steady``."""
+    from ..trim import TrimProblem, TrimResult
+    tp = TrimProblem(aircraft, condition, parameters)
+    for k, v in (fix or {}).items():
+        tp.fix(k, v)
+    for k in free or ():
+        tp.free(k)
+    for k, v in (constraints or {}).items():
+        tp.subject_to(k, v)
+    tp.subject_to("elastic_steady", expr=aircraft.steady_equations)
+    if isinstance(guess, TrimResult):
+        tp.warm_start(guess)
+    elif guess:
+        tp.guess(**guess)
+    return tp.solve(tol=tol, options=options, method=method)
+
+
+def trim_payload(aircraft, condition, payloads, *, guess=None, parameters=None, predictor=True,
+                 **kw):
+    """Trims along the payload (kg) by continuation: each trim starts from the previous one (from
+    the secant extrapolation of the last two with ``predictor``).
+
+    Returns a list of :class:`aerotrim.trim.TrimResult`, one per payload.
+    """
+    out = []
+    params = dict(parameters or {})
+    for j, m in enumerate(payloads):
+        params["payload"] = float(m)
+        g = guess if not out else out[-1]
+        if predictor and len(out) >= 2 and isinstance(g, object):
+            g = _extrapolate(out[-2], out[-1], payloads[j - 2], payloads[j - 1], m)
+        try:
+            op = trim(aircraft, condition, guess=g, parameters=params, **kw)
+        except Exception:
+            if g is out[-1] if out else True:
+                raise
+            op = trim(aircraft, condition, guess=out[-1], parameters=params, **kw)
+        out.append(op)
+    return out
+
+
+def _extrapolate(a, b, ma, mb, m):
+    """A TrimResult-like start point linearly extrapolated in the payload."""
+    from dataclasses import replace
+    if mb == ma:
+        return b
+    t = (m - mb) / (mb - ma)
+    return replace(b, x=b.x + t * (b.x - a.x), u=b.u + t * (b.u - a.u),
+                   xdot=b.xdot + t * (b.xdot - a.xdot))
