@@ -137,10 +137,22 @@ class Linearization(Record):
                                                          "damping_ratio")} for m in self.modes]}
 
     def save(self, path):
-        """Write A, B, C, D and the signal names to ``.npz``."""
-        np.savez(path, A=self.A, B=self.B, C=self.C, D=self.D,
-                 state_names=np.array(self.state_names), input_names=np.array(self.input_names),
-                 output_names=np.array(self.output_names), x0=self.op.x, u0=self.op.u)
+        """Write A, B, C, D, the signal names and the operating point (``x0``, ``u0``).
+
+        The format follows the extension: ``.mat`` (MATLAB, ``scipy.io.savemat``; names as cell
+        arrays of char, plus ``Bw``, ``Dw``, ``disturbance_names``) or ``.npz`` (numpy; anything
+        else, ``.npz`` appended by numpy if missing). Read back with
+        :func:`aerotrim.lti.export.load_statespace`.
+        """
+        from .lti.export import write_matrices
+        arrays = {"A": self.A, "B": self.B, "C": self.C, "D": self.D,
+                  "x0": np.asarray(self.op.x, float), "u0": np.asarray(self.op.u, float)}
+        names = {"state_names": self.state_names, "input_names": self.input_names,
+                 "output_names": self.output_names}
+        if str(path).lower().endswith(".mat"):
+            arrays.update(Bw=self.Bw, Dw=self.Dw)
+            names["disturbance_names"] = self.disturbance_names
+        write_matrices(path, arrays, names)
 
     def __str__(self):
         return (f"Linearization of '{self.model.name}': {len(self.state_names)} states, "
