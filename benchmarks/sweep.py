@@ -20,7 +20,7 @@ the load average is printed before and after, and each line gives the CPU time o
 share of the wall time the workers spent in cases and really ran on a CPU (a worker that gets half
 a core shows 50 %).
 
-Run: python benchmarks/sweep.py [repeats] [--no-dask]
+Run: python benchmarks/sweep.py [repeats] [--no-dask | --dask-only]
 """
 
 import os
@@ -154,7 +154,7 @@ def main():
               f"{_busy(st_seq, t_seq)}")
 
         results = {}
-        kinds = [("process pool", lambda n: ProcessPool(n))]
+        kinds = [] if "--dask-only" in sys.argv else [("process pool", lambda n: ProcessPool(n))]
         if use_dask:
             kinds.append(("dask local", lambda n: Dask(workers=n, local=True)))
         for name, make in kinds:

@@ -6,12 +6,15 @@ hands every finished row to ``on_row`` in the calling (main) thread, which write
 - :class:`Sequential`: in this process; a row is committed as soon as its case finishes.
 - :class:`ProcessPool`: ``concurrent.futures.ProcessPoolExecutor`` with N workers (forkserver
   start on Linux with aerotrim preloaded, so a worker starts in milliseconds); workers ignore
-  SIGINT (the parent handles Ctrl-C) and use one BLAS thread. A batch's rows are committed when
-  the batch returns. A worker that dies (killed, out of memory) breaks the pool: the pool is
-  restarted and the batches that had not returned run again from the same start (so their results
-  are the same); a batch that kills its worker three times is recorded as failed.
+  SIGINT (the parent handles Ctrl-C) and use one BLAS thread. Each row is sent to the parent
+  through a queue as its case finishes and committed at once. A worker that dies (killed, out of
+  memory) breaks the pool: the rows already sent are kept, the pool is restarted and the
+  unfinished cases of the batches in flight run again (a batch resumes after its last committed
+  case, from that case's stored state, so the numbers are the same); a batch that kills its
+  worker three times is recorded as failed.
 - :class:`Dask`: ``distributed.Client`` on a scheduler address (``tcp://host:8786``) or on a
-  ``LocalCluster`` started here; Dask reschedules the tasks of a lost worker by itself.
+  ``LocalCluster`` started here; a batch's rows are committed when the batch returns (keep
+  batches short), and Dask reschedules the tasks of a lost worker by itself.
 
 A case's computation depends only on the study and its batch, never on the executor, so the
 three give the same numbers.
@@ -61,14 +64,24 @@ class Sequential:
         pass
 
 
-def _pool_init():
+_ROWS = {"queue": None}     # in a pool worker: where each finished case's row goes at once
+
+
+def _pool_init(queue=None):
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _ROWS["queue"] = queue
     from .pipeline import _limit_threads
     _limit_threads()
 
 
 def _noop():
     return os.getpid()
+
+
+def _pool_batch(spec_json, batch, functions):
+    """A pool task: :func:`run_batch`, each row also sent to the parent as its case finishes."""
+    q = _ROWS["queue"]
+    return run_batch(spec_json, batch, None if q is None else q.put, functions)
 
 
 class ProcessPool:
@@ -92,14 +105,20 @@ class ProcessPool:
 
     def start(self):
         t0 = time.perf_counter()
-        self.pool = cf.ProcessPoolExecutor(self.workers, mp_context=self._context(),
-                                           initializer=_pool_init)
+        ctx = self._context()
+        self.queue = ctx.Queue()
+        self.pool = cf.ProcessPoolExecutor(self.workers, mp_context=ctx, initializer=_pool_init,
+                                           initargs=(self.queue,))
         # start every worker now (not on the first batches), so the start-up is not per case
         list(cf.wait([self.pool.submit(_noop) for _ in range(self.workers)])[0])
         self.startup_time += time.perf_counter() - t0
 
     def _kill(self):
         pool, self.pool = self.pool, None
+        queue, self.queue = getattr(self, "queue", None), None
+        if queue is not None:
+            queue.close()               # a killed writer may have left it unusable: a new one
+            queue.cancel_join_thread()
         if pool is None:
             return
         procs = list(getattr(pool, "_processes", {}) .values())
@@ -127,21 +146,49 @@ class ProcessPool:
             with os.fdopen(fd, "wb") as fh:
                 pickle.dump(functions, fh)
         try:
-            self._run(spec_json, batches, on_batch, path)
+            self._run(spec_json, batches, on_row, on_batch, path)
         finally:
             if path is not None:
                 os.unlink(path)
 
-    def _run(self, spec_json, batches, on_batch, path):
+    def _drain(self, on_row):
+        """Write the rows the workers sent so far (each case as it finished)."""
+        q = getattr(self, "queue", None)
+        while q is not None:
+            try:
+                row = q.get_nowait()
+            except Exception:  # noqa: BLE001 - queue.Empty, or a queue broken by a killed worker
+                return
+            on_row(row)
+
+    def _run(self, spec_json, batches, on_row, on_batch, path):
         tries = {}
         queue = list(batches)
         pending = {}
+        got = {}
+
+        def row_sent(row):
+            got[row["case_id"]] = row
+            on_row(row)
+
+        def resume(b):
+            """The batch without the cases already received (their state warm-starts the rest)."""
+            index, entries, warm = b
+            out = []
+            for idx, cid, inputs, todo, state in entries:
+                r = got.get(cid)
+                if todo and r is not None:
+                    out.append((idx, cid, inputs, False, r["state"] if r["status"] == "ok" else None))
+                else:
+                    out.append((idx, cid, inputs, todo, state))
+            return (index, out, warm)
         try:
             while queue or pending:
                 for b in queue:
-                    pending[self.pool.submit(run_batch, spec_json, b, None, path)] = b
+                    pending[self.pool.submit(_pool_batch, spec_json, b, path)] = b
                 queue = []
-                done, _ = cf.wait(list(pending), timeout=0.25, return_when=cf.FIRST_COMPLETED)
+                done, _ = cf.wait(list(pending), timeout=0.05, return_when=cf.FIRST_COMPLETED)
+                self._drain(row_sent)
                 broken = False
                 for f in done:
                     b = pending.pop(f)
@@ -160,6 +207,7 @@ class ProcessPool:
                         continue
                     on_batch(res)
                 if broken:
+                    self._drain(row_sent)   # the cases the dead pool finished are kept
                     # every other batch in flight fails with the pool too: collect and requeue
                     for f in list(pending):
                         b = pending.pop(f)
@@ -170,8 +218,10 @@ class ProcessPool:
                     self._kill()
                     self.restarts += 1
                     self.start()
+                    queue = [q for q in (resume(b) for b in queue) if any(e[3] for e in q[1])]
         except BaseException:
-            # Ctrl-C: keep every batch that had already returned, then stop the workers
+            # Ctrl-C: keep every case that had finished, then stop the workers
+            self._drain(row_sent)
             for f, b in pending.items():
                 if f.done() and not f.cancelled() and f.exception() is None:
                     on_batch(f.result())
@@ -202,6 +252,8 @@ class Dask:
 
     def start(self):
         import logging
+
+        import dask
         from distributed import Client, LocalCluster
         t0 = time.perf_counter()
         if self.local:
@@ -209,9 +261,12 @@ class Dask:
             # the whole process group, and only this process should handle it
             old = _ignore_sigint()
             try:
-                self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=1,
-                                            processes=True, dashboard_address=None,
-                                            silence_logs=logging.CRITICAL)
+                # tasks go to the workers as soon as they are submitted (no scheduler-side
+                # queue): a worker never waits a round trip for its next batch
+                with dask.config.set({"distributed.scheduler.worker-saturation": float("inf")}):
+                    self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=1,
+                                                processes=True, dashboard_address=None,
+                                                silence_logs=logging.CRITICAL)
             finally:
                 _restore_sigint(old)
             self.client = Client(self.cluster)
@@ -230,21 +285,20 @@ class Dask:
         if self.client is None:
             self.start()
         futs = {}
-        # the serialised Functions go to every worker once; tasks refer to them by key
+        # the study and the serialised Functions go to every worker once; tasks refer to them
+        spec = self.client.scatter(spec_json, broadcast=True, hash=False)
         shipped = self.client.scatter(functions, broadcast=True, hash=False) if functions else None
         for b in batches:
-            f = self.client.submit(run_batch, spec_json, b, None, shipped, pure=False,
-                                   priority=-b[0])
+            f = self.client.submit(run_batch, spec, b, None, shipped, pure=False, priority=-b[0])
             futs[f] = b
         try:
-            for f in as_completed(list(futs)):
+            # results gathered in the background as tasks finish (no round trip per result)
+            for f, res in as_completed(list(futs), with_results=True, raise_errors=False):
                 b = futs.pop(f)
-                try:
-                    res = f.result()
-                except Exception as exc:  # noqa: BLE001 - KilledWorker after repeated deaths
-                    if isinstance(exc, KeyboardInterrupt):
-                        raise
-                    res = {"rows": _failed_rows(b, f"{type(exc).__name__}: {exc}"),
+                if isinstance(res, BaseException):  # KilledWorker after repeated deaths
+                    if isinstance(res, KeyboardInterrupt):
+                        raise res
+                    res = {"rows": _failed_rows(b, f"{type(res).__name__}: {res}"),
                            "build_time": 0.0, "worker": None}
                 on_batch(res)
         except BaseException:
