@@ -80,7 +80,8 @@ def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None, what="static eq
 
     A backtracking line search on ``|r|`` keeps the iterates safe. Once an exact Newton step has
     cut ``|r|_inf`` by ``1/reuse`` or more (the quadratic regime), the next steps reuse that
-    Jacobian's LU factors (chord steps) as long as each cuts ``|r|`` tenfold; otherwise the exact
+    Jacobian's LU factors (chord steps) as long as each cuts ``|r|`` tenfold, and the chord step
+    that converges is followed by one more (a polish costing one residual); otherwise the exact
     Jacobian is recomputed (``reuse=0`` gives plain Newton). Returns ``(x, iterations,
     |r|_inf)``; raises :class:`SolveError` if the residual does not fall below ``tol`` (scaled by
     the residual at the start of the step, floor 1), naming the residual ``what`` and its largest
@@ -99,6 +100,11 @@ def newton(fun, jac, x0, p, tol=1e-9, max_iter=40, x_scale=None, what="static eq
             xt = x + _step(lu, None, r)
             rt = np.asarray(fun(xt, p), float).ravel()
             if np.all(np.isfinite(rt)) and np.abs(rt).max() <= 0.1 * nr:
+                if np.abs(rt).max() <= tol * r0:         # converged: one more chord step polishes
+                    x2 = xt + _step(lu, None, rt)        # the error that a Newton step would have
+                    r2 = np.asarray(fun(x2, p), float).ravel()
+                    if np.all(np.isfinite(r2)) and np.abs(r2).max() < np.abs(rt).max():
+                        xt, rt = x2, r2
                 x, r = xt, rt
                 continue
         J = np.asarray(jac(x, p), float)
