@@ -87,9 +87,10 @@ def main(baseline=True):
                                        repeats=3)
         q_new = lat.qjj(kr / b)
         diff = np.abs(q_new - q_old).max() / np.abs(q_old).max()
+        ours_k = per_k[list(DEFAULT_K).index(kr)]
         print(f"  panelaero calc_Qjjs, one k={kr}   {t_old:7.3f} s per k (the route before: "
-              f"about {t_old * DEFAULT_K.size:.0f} s for 20 k); ours {per_k[list(DEFAULT_K).index(kr)]:.3f} s "
-              f"+ inverse; max |dQ_jj|/|Q_jj| = {diff:.1e}")
+              f"about {t_old * DEFAULT_K.size:.0f} s for 20 k); ours {ours_k:.3f} s + inverse; "
+              f"max |dQ_jj|/|Q_jj| = {diff:.1e}")
         print(f"  speed-up for the 20 k            {t_old * DEFAULT_K.size / t_total:7.1f} x")
 
 

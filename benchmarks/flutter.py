@@ -11,8 +11,8 @@ The state-space sweep is timed warm (its model and Jacobians are built once per 
 """
 
 import statistics
-import time
 
+import numpy as np
 from _common import header, median_time
 
 import aerotrim as at
@@ -69,7 +69,6 @@ def main():
         inside = ", ".join(f"{p['internal_api']}:{p['num_threads']}" for p in threadpool_info())
         t_mat, (E, A) = median_time(lambda: sw.matrices_many(V, wing.density))
         t_std, S = median_time(lambda: sw.standard_form(E, A))
-        import numpy as np
         t_eig, _ = median_time(lambda: np.linalg.eigvals(S))
         stats = {}
         t_trk, roots = median_time(lambda: ss_mod._track_continuation(sw, V, wing.density, seeds, stats))
