@@ -34,6 +34,11 @@ def test_dask_local_cluster_gives_the_sequential_numbers(tmp_path, cluster):
     assert 1 <= len(dsk.stats.build_times) <= 2        # the model is built once per worker
     assert dsk.stats.installed >= 4                    # with the shipped, serialised Functions
     assert_same(outputs_by_case(seq), outputs_by_case(dsk))
+    # a running scheduler by its address: the only change from a laptop to a cluster
+    addr = Sweep(spec).run(store=tmp_path / "addr.sqlite",
+                           scheduler=cluster.cluster.scheduler_address)
+    assert addr.stats.executor == "dask" and addr.stats.workers == 2
+    assert_same(outputs_by_case(seq), outputs_by_case(addr))
 
 
 def test_dask_worker_killed_mid_study_still_yields_every_case(tmp_path, cluster):

@@ -22,6 +22,15 @@ def test_model_parameter_input_no_rebuild(tmp_path):
     assert len(res.stats.build_times) == 1
 
 
+def test_results_and_arrays_selection(tmp_path):
+    res = run({"name": "sel", "problem": "navion", "pipeline": ["trim", "linearize", "modes"],
+               "grid": {"speed": [50.0]}, "results": ["alpha", "phugoid_zeta"],
+               "arrays": ["eigenvalues"]}, tmp_path)
+    r = res.rows[0]
+    assert set(r["outputs"]) == {"alpha", "phugoid_zeta"}
+    assert set(r["arrays"]) == {"eigenvalues"} and len(r["arrays"]["eigenvalues"]) == 12
+
+
 def test_problem_field_override_and_divergence(tmp_path):
     res = run({"name": "div", "problem": "goland_wing", "pipeline": ["divergence"],
                "grid": {"density": [1.0, 1.225]}}, tmp_path)

@@ -52,6 +52,12 @@ def _worker():
 _THREADS_LIMITED = {"done": False}
 
 
+def _in_worker_process():
+    """True in a worker process (a child of a pool or a Dask nanny), False in the user's process."""
+    import multiprocessing
+    return multiprocessing.parent_process() is not None
+
+
 def _limit_threads():
     """One BLAS thread in this (worker) process, for good: the cases are small dense problems, and N workers on N
     cores would otherwise oversubscribe them."""
@@ -388,8 +394,8 @@ def _step_modes(ctx, model, cond, params, memo, warm, out, arrays):
             if name not in seen:
                 raise _Failed(f"mode {name!r} not found (modes: "
                               f"{', '.join(m.name for m in modes if not m.neutral)})")
-    arrays["eigenvalues"] = [[float(complex(m.eigenvalue).real), float(complex(m.eigenvalue).imag)]
-                             for m in modes]
+    lam = np.asarray(memo["linearize"].eigenvalues, complex)
+    arrays["eigenvalues"] = [[float(v.real), float(v.imag)] for v in lam]     # every one, [re, im]
     return None
 
 
@@ -584,7 +590,8 @@ def run_batch(spec_json, batch, emit=None, functions=None):
         builds the worker's context.
     """
     t0 = time.perf_counter()
-    _limit_threads()
+    if _in_worker_process():       # in-process runs limit the threads only while they run
+        _limit_threads()
     ctx, built = context_for(spec_json, functions)
     index, entries, warm_chain = batch
     rows, warm = [], None

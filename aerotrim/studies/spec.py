@@ -19,6 +19,21 @@ A study is a problem, a set of cases (a grid and/or a list) and a pipeline run o
 
     [inputs.sigma]                          # how an input enters the problem (default: by its name)
     scale = {EI = 2.0e4, GJ = 1.0e4}        # problem fields set to coefficient * value
+                                            # (or field = "mass.mass", parameter = "mass", condition = "speed")
+    [overrides]                             # problem-file fields fixed for the whole study
+    n_modes = 8
+
+    results = ["alpha", "elevator"]         # keep only these scalars (default: all the steps give)
+    arrays = ["eigenvalues"]                # and these arrays (default: none)
+
+Step tables: ``[trim]`` (``condition`` LevelFlight / Climb / Turn / PullUp / Equilibrium, its fixed
+fields, ``fix``, ``free``, ``constraints``, ``tol``, ``method``), ``[modes]`` (``names``),
+``[flutter]`` (``method``, ``aero``, ``speeds`` [start, stop, count] m/s, ``inflow``, ``density``,
+``require``: no flutter in range is a failure, default true), ``[divergence]``, ``[equilibrium]``
+(``speed``, ``root_angle``, ``gravity``, ``density``, tip loads, ``steps``, ``tol``), ``[rfa]``
+(``method`` ms / roger, ``lags``, ``weighting``, ``constraints``, ``optimise_roots``, ``k``),
+``[ase_flutter]`` (``speeds``, ``density``, ``require``), ``[manoeuvre]`` (``intervals``), and
+``[[plot]]`` (``y``, ``x``, optional ``by``, ``contour``, ``file``).
 
 Every table and key is known (:data:`SCHEMA`); an unknown one is an error naming the file, the
 table and the key with the closest valid name (:func:`aerotrim.io.check_table`).

@@ -23,6 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib
+
 from ..errors import InputError, interrupt_guard, raise_if_interrupted
 from .executors import Sequential, make_executor
 from .pipeline import context_for, ship_functions
@@ -112,7 +117,6 @@ class Sweep:
             data = dict(study)
         else:
             path = read_study(study)["_path"]
-            import tomllib
             with open(path, "rb") as fh:
                 data = tomllib.load(fh)
             data["_path"] = path
