@@ -14,6 +14,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from ..errors import InputError
 from .fit import RationalFit
@@ -185,53 +186,60 @@ def minimum_state(gaf, lags=4, roots=None, constraints=None, constraint_k=None, 
     RationalFit
     """
     t0 = time.perf_counter()
-    gaf = _data(gaf)
-    if root_optimiser not in ("vp", "lm"):
-        raise InputError("root_optimiser", root_optimiser, "'vp' or 'lm'")
-    r = _check_roots(roots, lags)
-    has_gust = bool(gaf.columns("gust")) if hasattr(gaf, "columns") else False
-    starts = [r] if r is not None else [default_roots(gaf.k, lags, gust=has_gust)]
-    if r is None and optimise_roots:
-        starts += candidate_roots(gaf.k, lags)
-    W = make_weights(gaf, weighting, **weight_kw)
-    constraints = resolve_constraints(gaf, constraints)
-    prob = Problem(gaf.k, gaf.Q, W, constraints, constraint_k, free_terms(gaf, gust_a2))
-    n_r = gaf.Q.shape[1]
-    best = None
-    for r0 in starts:
-        D0 = np.ones((n_r, r0.size))
-        for m in range(r0.size):
-            D0[m % n_r, m] += 1.0
-        cand = alternate(prob, r0, D0, max_iter if len(starts) == 1 else 15, tol)
-        if best is None or cand[2] < best[1][2]:
-            best = (r0, cand)
-    r = best[0]
-    D, E, err2, it = alternate(prob, r, best[1][0], max_iter, tol) if len(starts) > 1 else best[1]
-    history = {"iterations": it, "weighted_error_start": float(np.sqrt(err2)),
-               "roots_start": r.tolist(), "constraints": prob.constraints.tolist()}
-    if isinstance(weighting, str) and weighting == "physical" and weight_kw.get("gust_sensor") is not None:
-        history["gust_weights"] = weight_kw.get("gust_output", "acceleration")
-    if optimise_roots:
-        t1 = time.perf_counter()
-        if root_optimiser == "vp":
-            from .varpro import optimise_roots_vp
-            r2, D2, c0, c1, n_it = optimise_roots_vp(prob, r, D)
-            E2, c1 = solve_right(prob, D2, r2)
+    with threadpool_limits(1, user_api="blas"):     # small dense LAPACK calls in hot loops
+        gaf = _data(gaf)
+        if root_optimiser not in ("vp", "lm"):
+            raise InputError("root_optimiser", root_optimiser, "'vp' or 'lm'")
+        r = _check_roots(roots, lags)
+        has_gust = bool(gaf.columns("gust")) if hasattr(gaf, "columns") else False
+        starts = [r] if r is not None else [default_roots(gaf.k, lags, gust=has_gust)]
+        if r is None and optimise_roots:
+            starts += candidate_roots(gaf.k, lags)
+        W = make_weights(gaf, weighting, **weight_kw)
+        constraints = resolve_constraints(gaf, constraints)
+        prob = Problem(gaf.k, gaf.Q, W, constraints, constraint_k, free_terms(gaf, gust_a2))
+        n_r = gaf.Q.shape[1]
+        best = None
+        # the VP optimiser needs only a start: 15 alternations per candidate root set, no long
+        # alternation before it (measured: as good or better minima, 0.1-0.2 s less)
+        vp_start = optimise_roots and root_optimiser == "vp"
+        for r0 in starts:
+            D0 = np.ones((n_r, r0.size))
+            for m in range(r0.size):
+                D0[m % n_r, m] += 1.0
+            cand = alternate(prob, r0, D0, max_iter if (len(starts) == 1 and not vp_start) else 15, tol)
+            if best is None or cand[2] < best[1][2]:
+                best = (r0, cand)
+        r = best[0]
+        if len(starts) > 1 and not vp_start:
+            D, E, err2, it = alternate(prob, r, best[1][0], max_iter, tol)
         else:
-            from .optimise import optimise_roots as _opt
-            r2, D2, E2, c0, c1 = _opt(prob, r, D, E)
-            n_it = None
-        history["optimise_iterations"] = n_it
-        if c1 < err2:
-            # polish the linear part with the new roots (alternation cannot raise the error)
-            D3, E3, err3, _ = alternate(prob, r2, D2, max_iter=20, tol=tol)
-            if err3 <= c1:
-                D2, E2, c1 = D3, E3, err3
-            r, D, E, err2 = r2, D2, E2, c1
-        history["weighted_error_optimised"] = float(np.sqrt(err2))
-        history["optimise_time"] = time.perf_counter() - t1
-    A = recover_a(prob, D, E, r)
-    history["fit_time"] = time.perf_counter() - t0
+            D, E, err2, it = best[1]
+        history = {"iterations": it, "weighted_error_start": float(np.sqrt(err2)),
+                   "roots_start": r.tolist(), "constraints": prob.constraints.tolist()}
+        if isinstance(weighting, str) and weighting == "physical" and weight_kw.get("gust_sensor") is not None:
+            history["gust_weights"] = weight_kw.get("gust_output", "acceleration")
+        if optimise_roots:
+            t1 = time.perf_counter()
+            if root_optimiser == "vp":
+                from .varpro import optimise_roots_vp
+                r2, D2, c0, c1, n_it = optimise_roots_vp(prob, r, D)
+                E2, c1 = solve_right(prob, D2, r2)
+            else:
+                from .optimise import optimise_roots as _opt
+                r2, D2, E2, c0, c1 = _opt(prob, r, D, E)
+                n_it = None
+            history["optimise_iterations"] = n_it
+            if c1 < err2:
+                # polish the linear part with the new roots (alternation cannot raise the error)
+                D3, E3, err3, _ = alternate(prob, r2, D2, max_iter=20, tol=tol)
+                if err3 <= c1:
+                    D2, E2, c1 = D3, E3, err3
+                r, D, E, err2 = r2, D2, E2, c1
+            history["weighted_error_optimised"] = float(np.sqrt(err2))
+            history["optimise_time"] = time.perf_counter() - t1
+        A = recover_a(prob, D, E, r)
+        history["fit_time"] = time.perf_counter() - t0
     return RationalFit(A[0], A[1], A[2], D, E, r, method="minimum-state",
                        semichord=gaf.semichord, mach=getattr(gaf, "mach", 0.0),
                        partitions=dict(getattr(gaf, "partitions", {}) or {}), k=gaf.k, Q=gaf.Q,
