@@ -426,6 +426,12 @@ class FlexibleWing(Model):
                     tip_follower_force=None, tip_moment=None):
         """Nonlinear static aeroelastic equilibrium (Newton, exact Jacobian, load stepping).
 
+        The residual and its exact tangent come from :class:`aerotrim.beam.tangent.StaticTangent`
+        (recursion along the chain, built once per wing and kept); Newton reuses the LU factors
+        of the last exact Jacobian for chord steps once it converges quadratically
+        (:func:`aerotrim.beam.statics.newton`). A failure raises :class:`SolveError` naming the
+        residual and the strain with the largest residual.
+
         Parameters
         ----------
         speed : float
@@ -492,7 +498,7 @@ class FlexibleWing(Model):
     def root_loads(self, eq):
         """Root loads of an equilibrium (see :attr:`Equilibrium.root_loads`)."""
         st = self.structure
-        F = self._static()["tangent"].forces(eq.eps, eq.u, eq.p)[0].ravel()
+        F = self._static()["tangent"].forces(eq.eps, eq.u, eq.p).ravel()
         force, moment = np.zeros(3), np.zeros(3)
         for k in range(st.n_points):
             h, f = eq.h[12 * k:12 * k + 12], F[12 * k:12 * k + 12]

@@ -130,7 +130,7 @@ def _local_functions():
 
 
 class Buffered:
-    """Call a CasADi Function on numpy arrays through its zero-copy buffer (no DM conversions).
+    """Call a CasADi Function ``fun`` on numpy arrays through its zero-copy buffer (no DM conversions).
 
     Arguments are passed as arrays holding the dense column-major data of each input (a row-major
     ``(m, k)`` array is the column-major ``k x m`` matrix); results are returned as flat copies of
@@ -528,9 +528,10 @@ class StaticTangent:
         self._eps0 = structure.initial_strain
 
     def forces(self, eps, *args):
-        """External generalised forces ``F_h`` (P, 12) at the points for strains ``eps``."""
+        """External generalised forces ``F_h`` (P, 12) at the points for strains ``eps``: per point
+        the force (N, body axes) and the three ``M x w_i / 2`` blocks of applied moments (N m)."""
         fr = self.chain.frames(eps, self._root_angle(*args))
-        return self.loads(fr.H, *args)[0].reshape(-1, 12), fr
+        return self.loads(fr.H, *args)[0].reshape(-1, 12)
 
     def _forces(self, fr, args):
         ch = self.chain
@@ -552,7 +553,9 @@ class StaticTangent:
         return np.concatenate([gk, gE]), G
 
     def residual(self, eps, *args):
-        """Static residual (n,) at strains ``eps`` (N, N m per strain unit)."""
+        """Static residual (n,) at strains ``eps``: internal minus external virtual work per unit
+        strain, ``J^T (-F_h) + K (eps - eps0)`` (N m for extension rows, N m^2 for twist and
+        curvature rows); zero at equilibrium."""
         fr = self.chain.frames(eps, self._root_angle(*args))
         gs, _ = self._forces(fr, args)
         return self._r(eps, fr, gs)
@@ -563,7 +566,10 @@ class StaticTangent:
         return (self.chain._agg @ r_slot).ravel() + self._K @ (np.asarray(eps, float).ravel() - self._eps0)
 
     def residual_and_jacobian(self, eps, *args):
-        """``(r, dr/deps)`` (n,), (n, n) at strains ``eps``: exact (CasADi local derivatives)."""
+        """``(r, dr/deps)`` (n,), (n, n) at strains ``eps``: the residual of :meth:`residual` and
+        its exact tangent stiffness (elastic + geometric + load stiffness, unsymmetric with
+        aerodynamic or follower loads), equal to ``casadi.jacobian`` of the SX residual to
+        round-off."""
         ch = self.chain
         N, S = ch.N, ch.n_slots
         fr = ch.frames(eps, self._root_angle(*args), twists=True)
@@ -586,5 +592,5 @@ class StaticTangent:
         return r, ch._assemble(fr, V, U, diag + Hs, out=self._K)
 
     def jacobian(self, eps, *args):
-        """Tangent stiffness ``dr/deps`` (n, n) at strains ``eps``."""
+        """Tangent stiffness ``dr/deps`` (n, n) at strains ``eps`` (see :meth:`residual_and_jacobian`)."""
         return self.residual_and_jacobian(eps, *args)[1]
