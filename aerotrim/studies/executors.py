@@ -13,8 +13,10 @@ hands every finished row to ``on_row`` in the calling (main) thread, which write
   case, from that case's stored state, so the numbers are the same); a batch that kills its
   worker three times is recorded as failed.
 - :class:`Dask`: ``distributed.Client`` on a scheduler address (``tcp://host:8786``) or on a
-  ``LocalCluster`` started here; a batch's rows are committed when the batch returns (keep
-  batches short), and Dask reschedules the tasks of a lost worker by itself.
+  ``LocalCluster`` started here; each finished case's row comes to the client as a worker event
+  (``log_event`` on a topic of the run, batched by Dask's own comms) and is committed at once
+  (the batch's result carries the rows again; duplicates are dropped), and Dask reschedules the
+  tasks of a lost worker by itself.
 
 A case's computation depends only on the study and its batch, never on the executor, so the
 three give the same numbers.
@@ -288,20 +290,57 @@ class Dask:
         # the study and the serialised Functions go to every worker once; tasks refer to them
         spec = self.client.scatter(spec_json, broadcast=True, hash=False)
         shipped = self.client.scatter(functions, broadcast=True, hash=False) if functions else None
+        # each finished case is also sent as a worker event on a topic of this run
+        import functools
+        import queue as queue_module
+        import uuid
+        topic = f"aerotrim-sweep-{uuid.uuid4().hex}"
+        self._events = queue_module.SimpleQueue()
+        emit = None
+        try:
+            self.client.subscribe_topic(topic, lambda event: self._events.put(event[1]))
+            emit = functools.partial(_dask_emit, topic)
+        except Exception:  # noqa: BLE001 - an old scheduler without topics: rows per batch
+            topic = None
         for b in batches:
-            f = self.client.submit(run_batch, spec, b, None, shipped, pure=False, priority=-b[0])
+            f = self.client.submit(run_batch, spec, b, emit, shipped, pure=False, priority=-b[0])
             futs[f] = b
         try:
-            # results gathered in the background as tasks finish (no round trip per result)
-            for f, res in as_completed(list(futs), with_results=True, raise_errors=False):
-                b = futs.pop(f)
-                if isinstance(res, BaseException):  # KilledWorker after repeated deaths
-                    if isinstance(res, KeyboardInterrupt):
-                        raise res
-                    res = {"rows": _failed_rows(b, f"{type(res).__name__}: {res}"),
-                           "build_time": 0.0, "worker": None}
-                on_batch(res)
+            self._collect(futs, on_row, on_batch)
+        finally:
+            if topic is not None:
+                try:
+                    self.client.unsubscribe_topic(topic)
+                except Exception:  # noqa: BLE001
+                    pass
+
+    def _drain(self, on_row):
+        """Write the rows the workers sent as events so far."""
+        q = getattr(self, "_events", None)
+        while q is not None and not q.empty():
+            on_row(q.get())
+
+    def _collect(self, futs, on_row, on_batch):
+        from distributed import as_completed
+        try:
+            # results gathered in the background as tasks finish (no round trip per result);
+            # rows streamed case by case as worker events are written in between
+            ac = as_completed(list(futs), with_results=True, raise_errors=False)
+            while not ac.is_empty():
+                for f, res in ac.next_batch(block=False):
+                    b = futs.pop(f)
+                    if isinstance(res, BaseException):  # KilledWorker after repeated deaths
+                        if isinstance(res, KeyboardInterrupt):
+                            raise res
+                        res = {"rows": _failed_rows(b, f"{type(res).__name__}: {res}"),
+                               "build_time": 0.0, "worker": None}
+                    self._drain(on_row)
+                    on_batch(res)
+                self._drain(on_row)
+                time.sleep(0.02)
+            self._drain(on_row)
         except BaseException:
+            self._drain(on_row)
             done = [f for f in futs if f.status == "finished"]
             for f in done:
                 try:
@@ -324,6 +363,12 @@ class Dask:
             except Exception:  # pragma: no cover
                 pass
             self.cluster = None
+
+
+def _dask_emit(topic, row):
+    """On a Dask worker: send a finished case's row to the client (a worker event)."""
+    from distributed import get_worker
+    get_worker().log_event(topic, row)
 
 
 def _ignore_sigint():
