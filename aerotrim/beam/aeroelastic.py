@@ -258,7 +258,13 @@ def _names(wing, eq, vectors):
 def divergence_speed(problem, root_angle=0.0, gravity=False, speeds=(5.0, 60.0, 23), density=None):
     """Static divergence speed (m/s): the static aeroelastic stiffness about the equilibrium
     becomes singular (a real root crosses zero). None if not in ``speeds``."""
+    from .tangent import single_thread
     wing = as_wing(problem)
+    with single_thread():
+        return _divergence_speed(wing, root_angle, gravity, speeds, density)
+
+
+def _divergence_speed(wing, root_angle, gravity, speeds, density):
     sweep = _Sweep(wing, float(root_angle), bool(gravity), density)
     V = check_speeds(speeds)
     prev = None

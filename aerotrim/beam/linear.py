@@ -57,7 +57,14 @@ _KINDS = ("extension", "torsion", "flap", "chord")
 
 
 def modes_from_matrices(M, K, n=None):
-    """Modes of ``K phi = omega^2 M phi`` (M symmetric positive definite, K possibly unsymmetric)."""
+    """Modes of ``K phi = omega^2 M phi`` (M symmetric positive definite, K possibly unsymmetric):
+    frequencies (rad/s, ascending), mass-normalised shapes and names (one BLAS thread)."""
+    from .tangent import single_thread
+    with single_thread():
+        return _modes_from_matrices(M, K, n)
+
+
+def _modes_from_matrices(M, K, n):
     Ms = 0.5 * (M + M.T)
     if np.allclose(K, K.T, rtol=1e-9, atol=1e-9 * np.abs(K).max()):
         w2, V = sla.eigh(0.5 * (K + K.T), Ms)

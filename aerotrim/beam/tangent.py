@@ -134,10 +134,12 @@ class Buffered:
 
     Arguments are passed as arrays holding the dense column-major data of each input (a row-major
     ``(m, k)`` array is the column-major ``k x m`` matrix); results are returned as flat copies of
-    the dense column-major outputs.
+    the dense column-major outputs. A lock makes concurrent calls from threads safe.
     """
 
     def __init__(self, fun):
+        import threading
+        self._lock = threading.Lock()
         self.function = fun
         self._buf, self._eval = fun.buffer()
         self._res = [np.zeros(fun.nnz_out(i)) for i in range(fun.n_out())]
@@ -147,15 +149,18 @@ class Buffered:
         self._args = [None] * fun.n_in()
 
     def __call__(self, *args):
+        """Evaluate: one flat float array per output."""
+        args = [np.ascontiguousarray(a, dtype=float).ravel() for a in args]
         for i, a in enumerate(args):
-            a = np.ascontiguousarray(a, dtype=float).ravel()
             if a.size != self._sizes[i]:
                 raise ValueError(f"{self.function.name()}: input {i} has {a.size} values, "
                                  f"expected {self._sizes[i]}")
-            self._args[i] = a
-            self._buf.set_arg(i, memoryview(a))
-        self._eval()
-        return [r.copy() for r in self._res]
+        with self._lock:
+            for i, a in enumerate(args):
+                self._args[i] = a
+                self._buf.set_arg(i, memoryview(a))
+            self._eval()
+            return [r.copy() for r in self._res]
 
 
 def _skew(v):
