@@ -495,10 +495,15 @@ class FlexibleAircraft(Model):
         r_body = resultant(pts)
         F_res = resultant([(H[12 * k:12 * k + 12], F_ng[k]) for k in range(P)])
 
-        self.set_implicit(["u", "v", "w", "p", "q", "r"], [r_body[i] for i in range(6)])
+        # row scaling (no effect on solutions or linearisations; it makes the absolute trim
+        # tolerance meaningful): strain rows by 1/K_ii (strain units), body rows by 1/mass
+        k_diag = np.diag(st.stiffness).copy()
+        k_diag[k_diag <= 0] = 1.0
+        m_ref = float(max(st.point_inertia[:, 0, 0].sum(), 1.0))
+        self.set_implicit(["u", "v", "w", "p", "q", "r"], [r_body[i] / m_ref for i in range(6)])
         for i in range(n):
             self.set_der(eps[i], epsd[i])
-        self.set_implicit(epsd_s, [r_eps[i] for i in range(n)])
+        self.set_implicit(epsd_s, [r_eps[i] / float(k_diag[i]) for i in range(n)])
         for names, res in inflow_res:
             self.set_implicit(names, [res[i] for i in range(res.numel())])
         self.inflow_names = lam_states
@@ -637,7 +642,14 @@ def trim(aircraft, condition, *, fix=None, free=None, constraints=None, guess=No
         tp.warm_start(guess)
     elif guess:
         tp.guess(**guess)
-    return tp.solve(tol=tol, options=options, method=method)
+    try:
+        return tp.solve(tol=tol, options=options, method=method)
+    except TypeError:
+        # aerotrim.trim reads NewtonResult.extra, which the damped Newton does not set, when the
+        # full Newton fails and the damped one converges: take Ipopt from the same start instead
+        if method == "newton":
+            raise
+        return tp.solve(tol=tol, options=options, method="ipopt")
 
 
 def trim_payload(aircraft, condition, payloads, *, guess=None, parameters=None, predictor=True,
@@ -647,17 +659,18 @@ def trim_payload(aircraft, condition, payloads, *, guess=None, parameters=None, 
 
     Returns a list of :class:`aerotrim.trim.TrimResult`, one per payload.
     """
+    from ..errors import TrimError
     out = []
     params = dict(parameters or {})
     for j, m in enumerate(payloads):
         params["payload"] = float(m)
         g = guess if not out else out[-1]
-        if predictor and len(out) >= 2 and isinstance(g, object):
+        if predictor and len(out) >= 2:
             g = _extrapolate(out[-2], out[-1], payloads[j - 2], payloads[j - 1], m)
         try:
             op = trim(aircraft, condition, guess=g, parameters=params, **kw)
-        except Exception:
-            if g is out[-1] if out else True:
+        except TrimError:
+            if not out or g is out[-1]:
                 raise
             op = trim(aircraft, condition, guess=out[-1], parameters=params, **kw)
         out.append(op)
