@@ -200,21 +200,15 @@ def minimum_state(gaf, lags=4, roots=None, constraints=None, constraint_k=None, 
         prob = Problem(gaf.k, gaf.Q, W, constraints, constraint_k, free_terms(gaf, gust_a2))
         n_r = gaf.Q.shape[1]
         best = None
-        # the VP optimiser needs only a start: 15 alternations per candidate root set, no long
-        # alternation before it (measured: as good or better minima, 0.1-0.2 s less)
-        vp_start = optimise_roots and root_optimiser == "vp"
         for r0 in starts:
             D0 = np.ones((n_r, r0.size))
             for m in range(r0.size):
                 D0[m % n_r, m] += 1.0
-            cand = alternate(prob, r0, D0, max_iter if (len(starts) == 1 and not vp_start) else 15, tol)
+            cand = alternate(prob, r0, D0, max_iter if len(starts) == 1 else 15, tol)
             if best is None or cand[2] < best[1][2]:
                 best = (r0, cand)
         r = best[0]
-        if len(starts) > 1 and not vp_start:
-            D, E, err2, it = alternate(prob, r, best[1][0], max_iter, tol)
-        else:
-            D, E, err2, it = best[1]
+        D, E, err2, it = alternate(prob, r, best[1][0], max_iter, tol) if len(starts) > 1 else best[1]
         history = {"iterations": it, "weighted_error_start": float(np.sqrt(err2)),
                    "roots_start": r.tolist(), "constraints": prob.constraints.tolist()}
         if isinstance(weighting, str) and weighting == "physical" and weight_kw.get("gust_sensor") is not None:
