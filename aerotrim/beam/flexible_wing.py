@@ -512,14 +512,31 @@ class FlexibleWing(Model):
 
     # ------------------------------------------------------------------ linearisation
     def _lin_functions(self):
+        """Per lifting member ``(strip points, weights, tip distances, ni, fun)`` with ``fun`` the
+        strip load and inflow Jacobians w.r.t. ``(h, h', h'', lambda, lambda')`` at rest (rates and
+        inflow zero), mapped over the member's strips: one buffered call per member."""
         if self._cache_lin is None:
+            from .tangent import Buffered
+            st = self.structure
             funs = {}
             for mname, sf in self._strip_funs.items():
-                ins = [sf.mx_in(i) for i in range(sf.n_in())]
-                Fh, res = sf(*ins)
-                wrt = ca.vertcat(*ins[0:5])
-                funs[mname] = ca.Function(f"strip_jac_{mname}", ins,
-                                          [ca.jacobian(Fh, wrt), ca.jacobian(res, wrt)])
+                pts = [k for k, mn, _ in self._strips if mn == mname]
+                if not pts:
+                    continue
+                ni = sf.size1_in(3)
+                h, V, rho, delta, dtip = (ca.SX.sym(k, 12 if k == "h" else 1)
+                                          for k in ("h", "V", "rho", "delta", "d_tip"))
+                hd, hdd, lam, lamd = (ca.SX.sym(k, n) for k, n in
+                                      (("hd", 12), ("hdd", 12), ("lam", ni), ("lamd", ni)))
+                Fh, res = sf(h, hd, hdd, lam, lamd, V, rho, delta, dtip)
+                wrt = ca.vertcat(h, hd, hdd, lam, lamd)
+                jac = [ca.densify(ca.substitute(ca.jacobian(e, wrt), ca.vertcat(hd, hdd, lam, lamd),
+                                                ca.DM.zeros(24 + 2 * ni))) for e in (Fh, res)]
+                fun = ca.Function(f"strip_jac_{mname}", [h, V, rho, delta, dtip], jac)
+                m = st.members[st.member_index(mname)]
+                funs[mname] = (np.array(pts), np.array([st.points[k].weight for k in pts]),
+                               np.array([m.length - st.points[k].arc for k in pts]), ni,
+                               Buffered(fun.map(len(pts), "serial")))
             self._cache_lin = {"strip": funs}
         return self._cache_lin
 
@@ -556,16 +573,19 @@ class FlexibleWing(Model):
         Ein = np.zeros((nl, nx))
         Ain = np.zeros((nl, nx))
         names = list(self.aero)
+        strip_jac = {}
+        for mname, (pts, wts, dts, ni, fun) in lf["strip"].items():
+            m_ = len(pts)
+            c = 36 + 2 * ni
+            dF, dR = fun(eq.h.reshape(-1, 12)[pts], np.full(m_, eq.p[0]), np.full(m_, eq.p[1]),
+                         np.full(m_, eq.u[names.index(mname)]), dts)
+            dF = wts[:, None, None] * dF.reshape(m_, c, 12).transpose(0, 2, 1)
+            dR = dR.reshape(m_, c, ni).transpose(0, 2, 1)
+            strip_jac.update({int(k): (dF[i], dR[i]) for i, k in enumerate(pts)})
         for k, mname, sl in self._strips:
-            pt = st.points[k]
-            m = st.members[pt.member]
             Jk = J[k]
             ni = sl.stop - sl.start
-            h = eq.h[12 * k:12 * k + 12]
-            z12, zn = np.zeros(12), np.zeros(ni)
-            dF, dR = lf["strip"][mname](h, z12, z12, zn, zn, eq.p[0], eq.p[1],
-                                        eq.u[names.index(mname)], m.length - pt.arc)
-            dF, dR = pt.weight * np.asarray(dF, float), np.asarray(dR, float)
+            dF, dR = strip_jac[k]
             F_hd, F_hdd, F_l = dF[:, 12:24], dF[:, 24:36], dF[:, 36:36 + ni]
             Ms -= Jk.T @ F_hdd @ Jk
             Cm = Cm - Jk.T @ F_hd @ Jk
