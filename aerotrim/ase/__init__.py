@@ -7,7 +7,9 @@
 >>> dA, dB, dC, dD = model.sensitivity(150.0, 1.225, wrt="speed")
 >>> red = at.ase.residualise(sys, ["bending3"], method="static")
 
-``aerotrim.ase.flutter.rfa_flutter`` sweeps the state-space eigenvalues over speed.
+``aerotrim.ase.flutter.rfa_flutter`` sweeps the state-space eigenvalues over speed;
+``aerotrim.rms(model, speed=..., density=...)`` gives the RMS gust response and Rice's N0 per
+output (the gust filters' unit noise has a one-sided PSD per rad/s, stated in ``sys.noise_psd``).
 """
 
 from .actuators import Actuator

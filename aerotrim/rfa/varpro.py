@@ -18,7 +18,9 @@ Exact derivatives: the residual, with ``E_j`` eliminated by the column-scaled no
 CasADi MX expression; its Jacobian with respect to ``(theta, D)`` is CasADi's, i.e. the full
 Golub-Pereyra derivative (not Kaufman's approximation). The CasADi Functions take the data as inputs,
 so they are built once per problem shape and cached (mapped over GAF columns), never per iteration.
-The solver is Levenberg-Marquardt; a step is taken only if it lowers the error.
+The solver is Levenberg-Marquardt on ``J'J``, then, once Gauss-Newton stalls (this is a large-residual
+problem), damped Newton on the exact Hessian (:func:`vp_hessian`); a step is taken only if it lowers
+the error.
 """
 
 from __future__ import annotations
@@ -28,16 +30,17 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-__all__ = ["optimise_roots_vp", "projected_data", "vp_functions"]
+__all__ = ["optimise_roots_vp", "projected_data", "vp_functions", "vp_hessian"]
 
 
 @lru_cache(maxsize=32)
 def vp_functions(n_k, n_r, n_a):
-    """CasADi Functions ``(res, res_jac)`` of one GAF column (cached by shape).
+    """CasADi Functions ``(cost, gauss_newton)`` of one GAF column (cached by shape).
 
     Inputs ``theta (n_a)``, ``D (n_r x n_a)``, ``T_j (n_r*2n_k x 2n_k)``, ``Y_j (n_r*2n_k)``,
-    ``k (n_k)``; outputs the projected residual ``r_j`` and its Jacobian with respect to
-    ``[theta; vec(D)]`` (column-major ``vec``). Call ``.map(n_c)`` for all columns.
+    ``k (n_k)``. ``cost`` gives ``||r_j||^2`` of the projected residual; ``gauss_newton`` gives
+    ``||r_j||^2``, ``J_j' r_j`` and ``J_j' J_j`` with ``J_j`` the exact Jacobian of ``r_j`` with
+    respect to ``[theta; vec(D)]`` (column-major ``vec``). Call ``.map(n_c)`` for all columns.
     """
     m = 2 * n_k
     theta = ca.MX.sym("theta", n_a)
