@@ -5,6 +5,11 @@ graph of order (number of unknowns) x (expression size), which dominates the bui
 ``threshold`` unknowns the Jacobian is instead evaluated column by column with one forward-mode
 directional derivative (``jtimes``) mapped over the unit seeds: the same exact derivatives, a build
 cost linear in the expression size, and an evaluation cost of one forward sweep per column.
+
+Newton, the modes and the linearisation of the beam no longer use it: they take the residual, the
+tangent stiffness, the generalised mass and the rows of ``dh/deps`` from the chain recursion of
+:mod:`aerotrim.beam.tangent` (the same derivatives, 50-100x cheaper at 64 elements). It remains for
+the CasADi Functions of :meth:`BeamStructure.functions` and :func:`static_residual_function`.
 """
 
 from __future__ import annotations

@@ -1,8 +1,11 @@
 """Nonlinear static equilibrium of a strain-based beam.
 
 Solves ``J_he(eps)^T F_h(eps) = K (eps - eps0)`` (residual of :mod:`aerotrim.beam.structure` with
-zero rates) by Newton's method with the exact CasADi Jacobian, stepping the load factor from 0 to 1
-when a full step does not converge; Ipopt (feasibility problem, exact Jacobian) is the alternative.
+zero rates) by Newton's method with the exact Jacobian (residual and tangent stiffness by the chain
+recursion of :mod:`aerotrim.beam.tangent`, CasADi element derivatives; chord steps on the kept LU
+factors once Newton converges quadratically), stepping the load factor from 0 to 1 when a full step
+does not converge; Ipopt (feasibility problem, exact CasADi Jacobian of the SX residual) is the
+alternative.
 """
 
 from __future__ import annotations
