@@ -79,7 +79,8 @@ from ..beam.strip import strip_function
 from ..beam.structure import BeamStructure
 from .rigid_body import FlightSignals, WIND
 
-__all__ = ["FlexibleAircraft", "RigidPart", "Engine", "ControlGroup", "trim", "trim_payload"]
+__all__ = ["FlexibleAircraft", "RigidPart", "Engine", "ControlGroup", "trim", "trim_payload",
+           "aircraft_modes", "phugoid", "phugoid_onset"]
 
 _KIND = ("ext", "twist", "flap", "chord")
 
@@ -500,6 +501,10 @@ class FlexibleAircraft(Model):
         k_diag = np.diag(st.stiffness).copy()
         k_diag[k_diag <= 0] = 1.0
         m_ref = float(max(st.point_inertia[:, 0, 0].sum(), 1.0))
+        #: factor that turns each scaled equation row back into N, N m (by state name)
+        self._row_unscale = dict({s: m_ref for s in ("u", "v", "w", "p", "q", "r")},
+                                 **{nm + "_dot": float(k_diag[i])
+                                    for i, nm in enumerate(self.strain_names)})
         self.set_implicit(["u", "v", "w", "p", "q", "r"], [r_body[i] / m_ref for i in range(6)])
         for i in range(n):
             self.set_der(eps[i], epsd[i])
@@ -685,3 +690,126 @@ def _extrapolate(a, b, ma, mb, m):
     t = (m - mb) / (mb - ma)
     return replace(b, x=b.x + t * (b.x - a.x), u=b.u + t * (b.u - a.u),
                    xdot=b.xdot + t * (b.xdot - a.xdot))
+
+
+# ---------------------------------------------------------------------- modes
+_ELASTIC_NAMES = {"ext": "wing extension", "twist": "wing torsion", "flap": "wing bending",
+                  "chord": "wing chordwise bending"}
+
+
+def _mass_function(aircraft):
+    """CasADi Function ``(x, u, p) -> M``: the generalised mass of (strain accelerations, body
+    accelerations) in N, N m (the Jacobian of the unscaled equations by the state derivatives)."""
+    fn = aircraft._cache.get("flexible_mass")
+    if fn is None:
+        names = [s + "_dot" for s in aircraft.strain_names] + ["u", "v", "w", "p", "q", "r"]
+        idx = [aircraft.state_index(s) for s in names]
+        xd = ca.SX.sym("xd", aircraft.nx)
+        x, u, p = (ca.SX.sym(k, nn) for k, nn in (("x", aircraft.nx), ("u", aircraft.nu),
+                                                     ("p", aircraft.npar)))
+        r = aircraft.residual(xd, x, u, p)
+        scale = ca.DM([aircraft._row_unscale[s] for s in names])
+        M = ca.jacobian(r[idx] * scale, xd[idx])
+        fn = aircraft._cache["flexible_mass"] = ca.Function("flexible_mass", [x, u, p], [M])
+    return fn
+
+
+def aircraft_modes(aircraft, lin):
+    """Modes of a linearised :class:`FlexibleAircraft`, named.
+
+    A mode is *elastic* when the kinetic energy of its strain rates exceeds that of its body
+    velocities (``eps'^H M_ee eps'`` vs ``beta^H M_bb beta``, ``M`` the generalised mass at the
+    trim). Rigid-body modes get the usual flight-mode names (:mod:`aerotrim.modes`: phugoid, short
+    period, dutch roll, roll subsidence, spiral, ...), elastic ones the name of their dominant strain
+    by strain energy (``"wing bending 1"``, ``"wing torsion 1"``, ``"wing chordwise bending 1"``,
+    numbered by frequency).
+
+    Returns an :class:`aerotrim.modes.ModeTable` (the modes of ``lin.modes``, renamed).
+    """
+    from ..modes import ModeTable, _name_flight_modes
+    base = lin.modes
+    names = list(lin.state_names)
+    units = lin.units
+    speed = lin.op.outputs.get("airspeed", 1.0)
+    op = lin.op
+    M = np.asarray(_mass_function(aircraft)(op.x, op.u, op.p), float)
+    n = len(aircraft.strain_names)
+    i_rate = [names.index(s + "_dot") for s in aircraft.strain_names]
+    i_eps = [names.index(s) for s in aircraft.strain_names]
+    i_body = [names.index(s) for s in ("u", "v", "w", "p", "q", "r")]
+    K = np.diag(aircraft.structure.stiffness)
+    kinds = [nm.rsplit("_", 1)[1] for nm in aircraft.strain_names]
+    rigid, elastic = ModeTable(), []
+    out = ModeTable()
+    for m in base:
+        w = max(abs(m.eigenvalue), 1e-9)
+        table = {"m/s": 1.0 / speed, "rad/s": 1.0 / w, "m": w / speed}
+        raw = np.array([c / table.get(un, 1.0) for c, un in zip(m.eigenvector, units)])
+        e_dot, b = raw[i_rate], raw[i_body]
+        t_el = float(np.real(np.conj(e_dot) @ M[:n, :n] @ e_dot))
+        t_rb = float(np.real(np.conj(b) @ M[n:, n:] @ b))
+        mode = type(m)(m.name, m.eigenvalue, m.eigenvector, m.state_names)
+        if abs(m.eigenvalue) > 1e-9 and t_el > t_rb:
+            eps = raw[i_eps]
+            energy = {k: float(sum(K[i] * abs(eps[i]) ** 2 for i in range(n) if kinds[i] == k))
+                      for k in _ELASTIC_NAMES}
+            elastic.append((mode, max(energy, key=energy.get)))
+        else:
+            rigid.append(mode)
+    _name_flight_modes(rigid, aircraft.mode_groups, 1e-9)
+    count = {}
+    for mode, kind in sorted(elastic, key=lambda e: e[0].natural_frequency):
+        count[kind] = count.get(kind, 0) + 1
+        mode.name = f"{_ELASTIC_NAMES[kind]} {count[kind]}"
+    out.extend(sorted(list(rigid) + [e[0] for e in elastic], key=lambda m: m.natural_frequency))
+    return out
+
+
+def phugoid(aircraft, op):
+    """The phugoid (:class:`aerotrim.modes.Mode`) of the aircraft linearised about the trim ``op``:
+    the lowest-frequency oscillatory rigid-body mode named phugoid."""
+    from ..linearize import linearize
+    modes = aircraft_modes(aircraft, linearize(aircraft, op))
+    cand = [m for m in modes if m.name == "phugoid" and m.is_oscillatory]
+    if not cand:
+        raise InputError("phugoid", [m.name for m in modes], "an oscillatory phugoid mode")
+    return min(cand, key=lambda m: m.natural_frequency)
+
+
+def phugoid_onset(aircraft, condition, bracket=(100.0, 200.0), tol=0.5, parameters=None,
+                  start=None):
+    """Payload (kg) where the phugoid's real part crosses zero, by bisection on ``bracket``.
+
+    Each trim is warm-started from the nearest trim already found. Returns ``(payload, history)``
+    with ``history`` a list of ``(payload, eigenvalue)``; raises :class:`InputError` when the
+    bracket does not change the phugoid's stability.
+    """
+    params = dict(parameters or {})
+    trims = {}
+
+    def sigma(m):
+        near = min(trims, key=lambda k: abs(k - m)) if trims else None
+        guess = trims[near] if near is not None else start
+        if guess is None:
+            guess = trim_payload(aircraft, condition, list(np.linspace(0.0, m, 6)),
+                                 parameters=params)[-1]
+        op = trim(aircraft, condition, guess=guess, parameters=dict(params, payload=float(m)))
+        trims[m] = op
+        lam = phugoid(aircraft, op).eigenvalue
+        hist.append((float(m), complex(lam)))
+        return lam.real
+
+    hist = []
+    lo, hi = map(float, bracket)
+    s_lo, s_hi = sigma(lo), sigma(hi)
+    if np.sign(s_lo) == np.sign(s_hi):
+        raise InputError("bracket", bracket, "payloads (kg) with the phugoid stable at one end and "
+                         f"unstable at the other (real parts {s_lo:.4g}, {s_hi:.4g} 1/s)")
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        s_mid = sigma(mid)
+        if np.sign(s_mid) == np.sign(s_lo):
+            lo, s_lo = mid, s_mid
+        else:
+            hi, s_hi = mid, s_mid
+    return lo + (hi - lo) * (-s_lo) / (s_hi - s_lo), hist
