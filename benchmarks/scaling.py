@@ -87,7 +87,6 @@ def case(n, repeats, legacy):
         row["FD Jacobian"], J_fd = median_time(lambda: fd_jacobian(fun, x), repeats)
         if legacy:
             from aerotrim.beam.jacobian import jacobian_function
-            import casadi as ca
             e, uu, pp = wing._static_symbols()
             old = jacobian_function("static_J", [e, uu, pp], r_sx(e, uu, pp), 0)
             row["legacy Jacobian"], _ = median_time(lambda: old(x, u, p), repeats)

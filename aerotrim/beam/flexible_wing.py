@@ -345,7 +345,7 @@ class FlexibleWing(Model):
         return self._cache_static
 
     def _static_symbols(self):
-        st, n = self.structure, self.structure.n_strains
+        n = self.structure.n_strains
         return ca.SX.sym("eps", n), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.npar)
 
     def _static_forces(self, H, u, p):

@@ -365,7 +365,7 @@ class BeamChain:
     def point_jacobian(self, fr, points):
         """Rows of ``J = dh/deps`` (len(points), 12, n) of the given points (needs ``twists``)."""
         points = np.asarray(points, int)
-        m, n = len(points), self.n
+        m = len(points)
         J = np.einsum("kab,nb->kan", self._rigid_maps(fr, points), fr.Xi)
         el = self.point_element[points]
         J *= np.repeat(self.ancestors[el], 4, axis=1)[:, None, :]
