@@ -10,7 +10,9 @@ Baselines (built before any timing starts, never inside it):
   (aerotrim.numerics.Buffered), the fastest way to call it from Python. The strictest baseline.
 
 Both start from aerotrim's initial guess and use ``xtol = 1e-13``, which brings their largest residual
-to the 1e-12 level of aerotrim's (both residuals are printed). Times are medians of ``repeats`` runs.
+to the 1e-12 level of aerotrim's (both residuals are printed). Times are medians of at least
+``repeats`` runs; the contenders of one comparison are timed in interleaved rounds, so that the load
+of a shared machine falls on all of them alike.
 
 Columns: ``cold`` = first trim of a structure (builds and caches the problem), ``cached`` = a repeated
 ``at.trim`` call (default initial guess), ``warm`` = the same started from the previous trim
@@ -20,7 +22,9 @@ iterations, ``nfev`` = fsolve residual evaluations. Ratios are baseline time / a
 Run: python benchmarks/trim.py [repeats]
 """
 
+import statistics
 import sys
+import time
 
 import casadi as ca
 import numpy as np
@@ -51,6 +55,25 @@ def residual_functions(ac, cond):
     return G, Buffered(G), z0[fi]
 
 
+def interleaved(fns, repeats):
+    """Median wall time (s) and last result of each of ``fns`` (dict name -> callable), timed in
+    rounds (one call of each per round), so that the load of a shared machine falls on all of them
+    alike. Each median is taken over ``repeats`` rounds (at least 3)."""
+    rounds = {k: [] for k in fns}
+    out = {}
+    for _ in range(max(int(repeats), 3)):
+        for k, fn in fns.items():
+            t, out[k] = _once(fn)
+            rounds[k].append(t)
+    return {k: (statistics.median(v), out[k]) for k, v in rounds.items()}
+
+
+def _once(fn):
+    t0 = time.perf_counter()
+    r = fn()
+    return time.perf_counter() - t0, r
+
+
 def run_fsolve(fun, z0):
     sol, info, ier, _ = fsolve(fun, z0, full_output=True, xtol=1e-13)
     return sol, info["nfev"], ier
@@ -75,14 +98,16 @@ def main(repeats=7):
     for name, cond in cases.items():
         t_cold, _ = median_time(lambda: at.trim(ac, cond), repeats, setup=drop)
         op = at.trim(ac, cond)
-        t_rep, op = median_time(lambda: at.trim(ac, cond), max(repeats, 101))
-        t_warm, opw = median_time(lambda: at.trim(ac, cond, guess=op), max(repeats, 101))
-        t_ip, opi = median_time(lambda: at.trim(ac, cond, method="ipopt"), repeats)
         G, Gb, z0 = residual_functions(ac, cond)
         f_plain = lambda zf: np.asarray(G(zf)).ravel()          # noqa: E731
         f_buf = lambda zf: Gb(zf)[0]                            # noqa: E731
-        t_fs, (sol, nfev, _) = median_time(lambda: run_fsolve(f_plain, z0), repeats)
-        t_fb, _ = median_time(lambda: run_fsolve(f_buf, z0), max(repeats, 101))
+        m = interleaved({"cached": lambda: at.trim(ac, cond),
+                         "warm": lambda: at.trim(ac, cond, guess=op),
+                         "fsolve": lambda: run_fsolve(f_plain, z0),
+                         "buf": lambda: run_fsolve(f_buf, z0)}, max(repeats, 51))
+        (t_rep, op), (t_warm, opw) = m["cached"], m["warm"]
+        (t_fs, (sol, nfev, _)), (t_fb, _) = m["fsolve"], m["buf"]
+        t_ip, opi = median_time(lambda: at.trim(ac, cond, method="ipopt"), repeats)
         res_fs = float(np.max(np.abs(f_plain(sol))))
         print(f"{name:<17s} {t_cold * us:8.0f} {t_rep * us:9.0f} {op.iterations:3d} {t_warm * us:8.0f} "
               f"{opw.iterations:3d} {t_ip * us:8.0f} {opi.iterations:3d} {op.max_residual:8.1e} | "
@@ -95,9 +120,6 @@ def main(repeats=7):
     sweep = lambda: trim_sweep(ac, conds)                     # noqa: E731
     many = max(repeats, 21)                                     # cheap runs: more repeats
     t_cold, _ = median_time(sweep, repeats, setup=drop)
-    t_sw, ops = median_time(sweep, many)
-    t_sw0, ops0 = median_time(lambda: trim_sweep(ac, conds, predictor=False), many)
-    t_loop, _ = median_time(lambda: [at.trim(ac, c) for c in conds], many)
     fns = [residual_functions(ac, c) for c in conds]            # prebuilt, outside the timing
 
     def fsolve_sweep(buffered, warm):
@@ -111,10 +133,14 @@ def main(repeats=7):
 
     # fsolve from the neighbour needs more evaluations than from aerotrim's default guess (its first
     # FD Jacobian at a near-root is poor), so the baseline is the faster of the two starts
-    t_fw, (nfev_w, res_fw) = median_time(lambda: fsolve_sweep(False, True), repeats)
-    t_fc, (nfev_c, res_fc) = median_time(lambda: fsolve_sweep(False, False), repeats)
-    t_fbw, _ = median_time(lambda: fsolve_sweep(True, True), many)
-    t_fbc, _ = median_time(lambda: fsolve_sweep(True, False), many)
+    m = interleaved({"sweep": sweep, "sweep0": lambda: trim_sweep(ac, conds, predictor=False),
+                     "loop": lambda: [at.trim(ac, c) for c in conds],
+                     "fw": lambda: fsolve_sweep(False, True), "fc": lambda: fsolve_sweep(False, False),
+                     "fbw": lambda: fsolve_sweep(True, True), "fbc": lambda: fsolve_sweep(True, False)},
+                    many)
+    (t_sw, ops), (t_sw0, ops0), (t_loop, _) = m["sweep"], m["sweep0"], m["loop"]
+    (t_fw, (nfev_w, res_fw)), (t_fc, (nfev_c, res_fc)) = m["fw"], m["fc"]
+    t_fbw, t_fbc = m["fbw"][0], m["fbc"][0]
     its = sum(o.iterations for o in ops)
     its0 = sum(o.iterations for o in ops0)
     res_at = max(o.max_residual for o in ops)
@@ -131,6 +157,7 @@ def main(repeats=7):
     t_fs, t_fb = min(t_fw, t_fc), min(t_fbw, t_fbc)
     print(f"  ratio best fsolve / aerotrim sweep: {t_fs / t_sw:.1f}x; best fsolve-buf / aerotrim sweep: "
           f"{t_fb / t_sw:.1f}x (target >= 5x for repeated trims)")
+
 
 if __name__ == "__main__":
     main(*sys.argv[1:2])
