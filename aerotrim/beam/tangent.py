@@ -241,7 +241,7 @@ class BeamChain:
         S = self.n_slots = P + N
         # slots at s = 0 (element-start nodes) have h_loc = (0, I), D = 0: no CasADi call
         self._active = np.flatnonzero(slot_s > 0)
-        self._slot_s = slot_s[self._active]
+        self._slot_s, self._slot_s_all = slot_s[self._active], slot_s
         self._h_rest = np.zeros((S, 12))
         self._h_rest[:, [3, 7, 11]] = 1.0
         self._agg = np.zeros((N, S))
@@ -267,17 +267,22 @@ class BeamChain:
             out.append((g0, m.elements, funs[m.elements]))
         return out
 
-    def _mapped(self, name):
-        if name not in self._maps:
-            self._maps[name] = Buffered(_local_functions()[name].map(len(self._active), "serial"))
-        return self._maps[name]
+    def _mapped(self, name, count=None):
+        count = len(self._active) if count is None else int(count)
+        if (name, count) not in self._maps:
+            self._maps[name, count] = Buffered(_local_functions()[name].map(count, "serial"))
+        return self._maps[name, count]
 
     def slot_hessians(self, fr, gs):
-        """``d^2 (g_s . h_loc_s) / deps^2`` (slots, 4, 4) for slot forces ``gs`` (slots, 12)."""
+        """``d^2 (g_s . h_loc_s) / deps^2`` (slots, 4, 4) for slot forces ``gs`` (slots, 12); only
+        slots that carry a force are evaluated (e.g. no Gauss points without weight)."""
         act = self._active
+        sel = act[np.any(gs[act] != 0.0, axis=1)]
         out = np.zeros((self.n_slots, 4, 4))
-        Hs, = self._mapped("hess")(fr.E[self.slot_element[act]], self._slot_s, gs[act])
-        out[act] = Hs.reshape(len(act), 4, 4).transpose(0, 2, 1)
+        if len(sel):
+            Hs, = self._mapped("hess", len(sel))(fr.E[self.slot_element[sel]],
+                                                  self._slot_s_all[sel], gs[sel])
+            out[sel] = Hs.reshape(len(sel), 4, 4).transpose(0, 2, 1)
         return out
 
     def frames(self, eps, root_angle=0.0, twists=False):
