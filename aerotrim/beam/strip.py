@@ -54,7 +54,7 @@ def strip_function(aero, side):
     s = float(side)
 
     def section_velocities(h, hd):
-        wx, wy, wz = h[3:6], h[6:9], h[9:12]
+        wy, wz = h[6:9], h[9:12]
         v = hd[0:3] + ca.vertcat(V, 0, 0)
         yd = ca.dot(v, wy)
         zd = s * ca.dot(v, wz)
