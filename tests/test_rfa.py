@@ -195,8 +195,10 @@ def test_control_and_gust_physical_weights_follow_eqs_35_and_37():
 
 def test_variable_projection_derivatives_match_finite_differences():
     """Golub & Pereyra (1973): the projected error ||(I - X X^+) Y||^2 of the minimum-state fit with
-    E (and A0..A2) eliminated. Its CasADi gradient 2 J'r and Gram-form Hessian agree with central
-    differences; the error equals the weighted error of the E least-squares step (Eq. 31)."""
+    E (and A0..A2) eliminated. Its Golub-Pereyra Jacobian equals CasADi's AD of the whole residual;
+    the gradient 2 J'r and the Hessian agree with central differences; the error equals the
+    weighted error of the E least-squares step (Eq. 31)."""
+    import casadi as ca
     from aerotrim.rfa import varpro
     from aerotrim.rfa.lsq import Problem, solve_right
     rng = np.random.default_rng(11)
@@ -204,9 +206,8 @@ def test_variable_projection_derivatives_match_finite_differences():
     Q = theodorsen(k)[:, None, None] * rng.normal(size=(1, 3, 2)) + 0.2j * k[:, None, None] ** 2
     prob = Problem(k, Q, rng.uniform(0.5, 2.0, Q.shape), constraints=2)
     n_a, n_r, n_c = 2, 3, 2
-    f, fj, fh = varpro._mapped(k.size, n_r, n_a, n_c)
+    f, fj, fjh = varpro._mapped(k.size, n_r, n_a, n_c)
     T, Y = varpro.projected_data(prob)
-    U, v = varpro._gram_data(T, Y, n_r, n_c, 2 * k.size)
     th, D = np.log([0.15, 0.8]), rng.normal(size=(n_r, n_a))
 
     def cost(x):
@@ -217,11 +218,15 @@ def test_variable_projection_derivatives_match_finite_differences():
 
     x = np.concatenate([th, D.ravel(order="F")])
     assert cost(x) == pytest.approx(solve_right(prob, D, -np.exp(th))[1], rel=1e-10)
+    ad = varpro.vp_functions_ad(k.size, n_r, n_a).map(n_c)(th, D, T, Y, k)
+    gp = fjh(th, D, T, Y, k)
+    for a, b in zip(ad, gp[:3]):
+        assert np.allclose(a.full(), b.full(), rtol=1e-10, atol=1e-12 * np.abs(a.full()).max())
     h = 1e-6
     fd = np.array([(cost(x + h * e) - cost(x - h * e)) / (2 * h) for e in np.eye(x.size)])
     assert np.allclose(2 * grad(x), fd, rtol=1e-6, atol=1e-9 * np.abs(fd).max())
-    H = fh(th, D, U, v, k).full().reshape(x.size, n_c, x.size).sum(axis=1)
-    fdH = np.array([(grad(x + h * e) - grad(x - h * e)) / (2 * h) for e in np.eye(x.size)]) * 2
+    H = gp[3].full().reshape(x.size, n_c, x.size).sum(axis=1)          # of ||r||^2 / 2
+    fdH = np.array([(grad(x + h * e) - grad(x - h * e)) / (2 * h) for e in np.eye(x.size)])
     assert np.allclose(H, fdH, rtol=1e-5, atol=1e-6 * np.abs(fdH).max())
 
 

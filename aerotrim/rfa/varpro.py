@@ -19,8 +19,8 @@ CasADi MX expression; its Jacobian with respect to ``(theta, D)`` is CasADi's, i
 Golub-Pereyra derivative (not Kaufman's approximation). The CasADi Functions take the data as inputs,
 so they are built once per problem shape and cached (mapped over GAF columns), never per iteration.
 The solver is Levenberg-Marquardt on ``J'J``, then, once Gauss-Newton stalls (this is a large-residual
-problem), damped Newton on the exact Hessian (:func:`vp_hessian`); a step is taken only if it lowers
-the error.
+problem), damped Newton on the exact Hessian (CasADi's AD of the projected gradient); a step is taken
+only if it lowers the error.
 """
 
 from __future__ import annotations
@@ -30,42 +30,98 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-__all__ = ["optimise_roots_vp", "projected_data", "vp_functions", "vp_hessian"]
+__all__ = ["optimise_roots_vp", "projected_data", "vp_functions", "vp_functions_ad"]
+
+
+def _projected_residual(theta, D, T, Y, k, n_k, n_r, n_a):
+    """MX pieces of the projected residual of one column: ``(res, X_s, Ainv, s, e, G, Rep, Rep D, g)``."""
+    m = 2 * n_k
+    g = _lag_basis_mx(theta, k, n_k, n_a)
+    G = ca.mtimes(T, g)                                               # (n_r*m, n_a)
+    # row block i of X is G_i diag(D_i): X = G .* (Rep D), Rep = kron(I_n_r, 1_m) (sparse)
+    Rep = ca.DM(ca.Sparsity.triplet(n_r * m, n_r, list(range(n_r * m)),
+                                    [q // m for q in range(n_r * m)]), 1.0)
+    RD = ca.mtimes(Rep, D)
+    X = G * RD
+    s = 1.0 / ca.sqrt(ca.sum1(X ** 2) + 1e-300)                       # column scaling (1 x n_a)
+    Xs = X * ca.repmat(s, n_r * m, 1)
+    Ainv = ca.solve(ca.mtimes(Xs.T, Xs) + 1e-14 * ca.DM.eye(n_a), ca.DM.eye(n_a))
+    es = ca.mtimes(Ainv, ca.mtimes(Xs.T, Y))                          # scaled E_j
+    res = Y - ca.mtimes(Xs, es)
+    return res, Xs, Ainv, s, (es * s.T).T, G, Rep, RD, g        # e: E_j as a row (1 x n_a)
 
 
 @lru_cache(maxsize=32)
 def vp_functions(n_k, n_r, n_a):
-    """CasADi Functions ``(cost, gauss_newton)`` of one GAF column (cached by shape).
+    """CasADi Functions ``(cost, gauss_newton, newton)`` of one GAF column (cached by shape).
 
     Inputs ``theta (n_a)``, ``D (n_r x n_a)``, ``T_j (n_r*2n_k x 2n_k)``, ``Y_j (n_r*2n_k)``,
     ``k (n_k)``. ``cost`` gives ``||r_j||^2`` of the projected residual; ``gauss_newton`` gives
     ``||r_j||^2``, ``J_j' r_j`` and ``J_j' J_j`` with ``J_j`` the exact Jacobian of ``r_j`` with
-    respect to ``[theta; vec(D)]`` (column-major ``vec``). Call ``.map(n_c)`` for all columns.
+    respect to ``[theta; vec(D)]`` (column-major ``vec``); ``newton`` also the exact Hessian of
+    ``||r_j||^2 / 2`` (CasADi's AD of the gradient ``-e' (dX/dp)' r``, which is what ``J_j' r_j``
+    reduces to because ``r`` is orthogonal to the range of ``X``). Call ``.map(n_c)``.
+
+    ``J_j`` is the Golub-Pereyra derivative of ``r = (I - X X^+) Y``: for a parameter ``p``,
+    ``dr/dp = -P (dX/dp) e - (X^+)' (dX/dp)' r`` (``P = I - X X^+``, ``e = X^+ Y`` the eliminated
+    ``E_j``), assembled as matrix expressions: ``dX/dtheta_m`` is the column ``(T dg_m/dtheta_m) .*
+    (Rep D_m)`` (``dg/dtheta`` by CasADi's AD), ``dX/dD_im`` the block ``i`` of column ``m`` of
+    ``T g``. :func:`vp_functions_ad` is the same residual differentiated by CasADi throughout.
     """
+    m = 2 * n_k
+    nrm = n_r * m
+    theta = ca.MX.sym("theta", n_a)
+    D = ca.MX.sym("D", n_r, n_a)
+    T = ca.MX.sym("T", nrm, m)
+    Y = ca.MX.sym("Y", nrm)
+    k = ca.MX.sym("k", n_k)
+    res, Xs, Ainv, s, e, G, Rep, RD, g = _projected_residual(theta, D, T, Y, k, n_k, n_r, n_a)
+    # dg/dtheta: column m of g depends on theta_m only
+    dg = ca.reshape(ca.mtimes(ca.jacobian(ca.vec(g), theta), ca.DM.ones(n_a)), m, n_a)
+    XA = ca.mtimes(Xs, Ainv)                                          # (X^+)' = XA diag(s)
+
+    def perp(Z):
+        return Z - ca.mtimes(XA, ca.mtimes(Xs.T, Z))
+
+    ones = ca.DM.ones(nrm, 1)
+    # theta columns: u_m = (T dg_m) .* (Rep D)_m
+    U = ca.mtimes(T, dg) * RD
+    J_th = -perp(U * ca.mtimes(ones, e)) - XA * ca.mtimes(ones, s * ca.mtimes(res.T, U))
+    # D columns, index m n_r + i: w_im = G_m .* Rep_i
+    W = ca.horzcat(*[ca.repmat(G[:, q], 1, n_r) * Rep for q in range(n_a)])
+    e_rep = ca.vec(ca.repmat(e, n_r, 1)).T                            # e_m repeated n_r times
+    wr = ca.vec(ca.mtimes(Rep.T, G * ca.repmat(res, 1, n_a))).T      # w_im . r
+    XAs = ca.horzcat(*[ca.repmat(XA[:, q] * s[q], 1, n_r) for q in range(n_a)])
+    J_d = -perp(W * ca.mtimes(ones, e_rep)) - XAs * ca.mtimes(ones, wr)
+    jac = ca.horzcat(J_th, J_d)
+    cost = ca.sumsqr(res)
+    JtJ = ca.mtimes(jac.T, jac)
+    # the gradient of ||r||^2 / 2 in the simplified form -e' dX' r (P r = r, X^+ r = 0), and
+    # its exact Jacobian by CasADi's AD: the Hessian of ||r||^2 / 2
+    wr = ca.mtimes(Rep.T, G * ca.repmat(res, 1, n_a))                # w_im . r  (n_r x n_a)
+    grad = ca.vertcat(-(e * ca.mtimes(res.T, U)).T, -ca.vec(wr * ca.repmat(e, n_r, 1)))
+    hess = ca.jacobian(grad, ca.vertcat(theta, ca.vec(D)))
+    f = ca.Function("rfa_vp_cost", [theta, D, T, Y, k], [cost])
+    fj = ca.Function("rfa_vp_gauss_newton", [theta, D, T, Y, k],
+                     [cost, ca.mtimes(jac.T, res), JtJ])
+    fjh = ca.Function("rfa_vp_newton", [theta, D, T, Y, k],
+                      [cost, ca.mtimes(jac.T, res), JtJ, hess])
+    return f, fj, fjh
+
+
+def vp_functions_ad(n_k, n_r, n_a):
+    """As :func:`vp_functions` but with ``J_j`` from CasADi's AD of the whole residual (slower;
+    a cross-check of the Golub-Pereyra assembly)."""
     m = 2 * n_k
     theta = ca.MX.sym("theta", n_a)
     D = ca.MX.sym("D", n_r, n_a)
     T = ca.MX.sym("T", n_r * m, m)
     Y = ca.MX.sym("Y", n_r * m)
     k = ca.MX.sym("k", n_k)
-    g = _lag_basis_mx(theta, k, n_k, n_a)
-    G = ca.mtimes(T, g)                                               # (n_r*m, n_a)
-    # row block i of X is G_i diag(D_i): X = G .* (Rep D), Rep = kron(I_n_r, 1_m) (sparse)
-    Rep = ca.DM(ca.Sparsity.triplet(n_r * m, n_r, list(range(n_r * m)),
-                                    [q // m for q in range(n_r * m)]), 1.0)
-    X = G * ca.mtimes(Rep, D)
-    s = 1.0 / ca.sqrt(ca.sum1(X ** 2) + 1e-300)                       # column scaling (1 x n_a)
-    Xs = X * ca.repmat(s, n_r * m, 1)
-    A = ca.mtimes(Xs.T, Xs) + 1e-14 * ca.DM.eye(n_a)
-    e = ca.solve(A, ca.mtimes(Xs.T, Y))
-    res = Y - ca.mtimes(Xs, e)
-    x = ca.vertcat(theta, ca.vec(D))
-    jac = ca.jacobian(res, x)
-    cost = ca.sumsqr(res)
-    f = ca.Function("rfa_vp_cost", [theta, D, T, Y, k], [cost])
-    fj = ca.Function("rfa_vp_gauss_newton", [theta, D, T, Y, k],
-                     [cost, ca.mtimes(jac.T, res), ca.mtimes(jac.T, jac)])
-    return f, fj
+    res = _projected_residual(theta, D, T, Y, k, n_k, n_r, n_a)[0]
+    jac = ca.jacobian(res, ca.vertcat(theta, ca.vec(D)))
+    return ca.Function("rfa_vp_gauss_newton_ad", [theta, D, T, Y, k],
+                       [ca.sumsqr(res), ca.mtimes(jac.T, res), ca.mtimes(jac.T, jac)])
 
 
 def _lag_basis_mx(theta, k, n_k, n_a):
@@ -77,49 +133,8 @@ def _lag_basis_mx(theta, k, n_k, n_a):
 
 
 @lru_cache(maxsize=32)
-def vp_hessian(n_k, n_r, n_a):
-    """CasADi Function: exact Hessian of one column's projected error ``||r_j||^2`` (cached by shape).
-
-    Gram form ``c_j = Y_j'Y_j - b' A^-1 b`` with ``A = X_j' X_j``, ``b = X_j' Y_j`` assembled from the
-    constant ``U_ij = T_ij' T_ij`` and ``v_ij = T_ij' Y_ij``: cheap to differentiate twice, but it
-    cancels digits where the residual is small, so it supplies only the Newton matrix (the cost, the
-    residual and the gradient always come from the residual form). Inputs ``theta, D, U_j
-    (2n_k x 2n_k n_r), v_j (2n_k x n_r), k``; output ``H (n_p x n_p)``.
-    """
-    m = 2 * n_k
-    theta = ca.MX.sym("theta", n_a)
-    D = ca.MX.sym("D", n_r, n_a)
-    U = ca.MX.sym("U", m, m * n_r)
-    v = ca.MX.sym("v", m, n_r)
-    k = ca.MX.sym("k", n_k)
-    g = _lag_basis_mx(theta, k, n_k, n_a)
-    A = 0
-    b = 0
-    for i in range(n_r):
-        di = D[i, :].T
-        A = A + ca.mtimes(g.T, ca.mtimes(U[:, i * m:(i + 1) * m], g)) * ca.mtimes(di, di.T)
-        b = b + ca.mtimes(g.T, v[:, i]) * di
-    s = 1.0 / ca.sqrt(ca.diag(A) + 1e-300)
-    As = A * ca.mtimes(s, s.T) + 1e-14 * ca.DM.eye(n_a)
-    bs = b * s
-    c = -ca.dot(bs, ca.solve(As, bs))                                  # + Y'Y (constant)
-    H, _ = ca.hessian(c, ca.vertcat(theta, ca.vec(D)))
-    return ca.Function("rfa_vp_hessian", [theta, D, U, v, k], [H])
-
-
-@lru_cache(maxsize=32)
 def _mapped(n_k, n_r, n_a, n_c):
-    f, fj = vp_functions(n_k, n_r, n_a)
-    return f.map(n_c), fj.map(n_c), vp_hessian(n_k, n_r, n_a).map(n_c)
-
-
-def _gram_data(T, Y, n_r, n_c, m):
-    """``U = [U_1j ... U_nj]`` per column (hstacked over j) and ``v`` for :func:`vp_hessian`."""
-    Tb = np.asarray(T).reshape(n_r, m, n_c, m)                      # (i, row, j, col)
-    Yb = np.asarray(Y).reshape(n_r, m, n_c)
-    U = np.einsum("iajb,iajc->jbic", Tb, Tb).reshape(n_c, m, n_r * m)
-    v = np.einsum("iajb,iaj->jbi", Tb, Yb)                           # (n_c, m, n_r)
-    return np.hstack(list(U)), np.hstack(list(v))
+    return tuple(fn.map(n_c) for fn in vp_functions(n_k, n_r, n_a))
 
 
 def projected_data(prob):
@@ -153,7 +168,7 @@ def optimise_roots_vp(prob, roots, D, max_iter=100, tol=1e-10, bounds=None, newt
 
     Levenberg-Marquardt on the projected residual and its exact CasADi Jacobian (Gauss-Newton
     matrix ``J'J``); once a step gains less than ``newton_below`` (relative), the exact Hessian of
-    the projected error (:func:`vp_hessian`) replaces ``J'J`` (damped Newton): for this
+    the projected error (:func:`vp_functions`) replaces ``J'J`` (damped Newton): for this
     large-residual problem Gauss-Newton alone converges only linearly near the minimum. A step is
     taken only if it lowers the error (evaluated in the residual form), so the result is never worse
     than the start.
@@ -184,9 +199,8 @@ def optimise_roots_vp(prob, roots, D, max_iter=100, tol=1e-10, bounds=None, newt
     n_a = roots.size
     n_r, n_c, m = prob.Qr.shape
     n_k = m // 2
-    f, fj, fh = _mapped(n_k, n_r, n_a, n_c)
+    f, fj, fjh = _mapped(n_k, n_r, n_a, n_c)
     T, Y = projected_data(prob)
-    gram = None
     T, Y, k = ca.DM(T), ca.DM(Y), ca.DM(prob.k)
     n_p = n_a + n_r * n_a
 
@@ -197,16 +211,13 @@ def optimise_roots_vp(prob, roots, D, max_iter=100, tol=1e-10, bounds=None, newt
         th, Dm = unpack(x)
         return float(f(th, Dm, T, Y, k).full().sum())
 
-    def gauss_newton(x):
-        """Error ``||r||^2``, ``J'r`` and ``J'J`` summed over the GAF columns."""
+    def derivatives(x, hessian):
+        """Error ``||r||^2``, ``J'r``, ``J'J`` (and the Hessian of ``||r||^2 / 2``) over all columns."""
         th, Dm = unpack(x)
-        c, g, A = fj(th, Dm, T, Y, k)
-        return (float(c.full().sum()), g.full().sum(axis=1),
-                A.full().reshape(n_p, n_c, n_p).sum(axis=1))
-
-    def half_hessian(x):
-        th, Dm = unpack(x)
-        return 0.5 * fh(th, Dm, *gram, k).full().reshape(n_p, n_c, n_p).sum(axis=1)
+        out = (fjh if hessian else fj)(th, Dm, T, Y, k)
+        c, g = float(out[0].full().sum()), out[1].full().sum(axis=1)
+        mats = [o.full().reshape(n_p, n_c, n_p).sum(axis=1) for o in out[2:]]
+        return (c, g, *mats) if hessian else (c, g, mats[0], None)
 
     def step(Amat, grad, scale, mu, cost):
         """Damped step on ``Amat``; returns (improved, dx, cost, mu)."""
@@ -229,7 +240,7 @@ def optimise_roots_vp(prob, roots, D, max_iter=100, tol=1e-10, bounds=None, newt
         return False, None, cost, mu
 
     x = np.concatenate([np.log(-roots), _normalise(np.asarray(D, float)).ravel(order="F")])
-    cost, grad, A = gauss_newton(x)
+    cost, grad, A, H = derivatives(x, False)
     cost0 = cost
     mu, mu_n, newton = 1e-3, 1e-9, False
     it = 0
@@ -237,9 +248,7 @@ def optimise_roots_vp(prob, roots, D, max_iter=100, tol=1e-10, bounds=None, newt
         scale = np.diag(A) + 1e-12 * max(np.diag(A).max(), 1e-300)
         ok = False
         if newton:
-            if gram is None:
-                gram = [ca.DM(a) for a in _gram_data(T, Y, n_r, n_c, m)]
-            ok, dx, c_new, mu_n = step(half_hessian(x), grad, scale, mu_n, cost)
+            ok, dx, c_new, mu_n = step(H, grad, scale, mu_n, cost)
             mu_n = max(mu_n / 3.0, 1e-14) if ok else 1e-9
         if not ok:
             ok, dx, c_new, mu = step(A, grad, scale, mu, cost)
@@ -257,6 +266,6 @@ def optimise_roots_vp(prob, roots, D, max_iter=100, tol=1e-10, bounds=None, newt
         # Gauss-Newton undamped yet gaining little: the large-residual regime, where J'J lacks the
         # second-order term; switch to the exact Hessian
         newton = newton or rel < newton_below or (mu < 1e-5 and rel < 1e-2)
-        _, grad, A = gauss_newton(x)
+        _, grad, A, H = derivatives(x, newton)
     th, Dm = unpack(x)
     return -np.exp(th), Dm, cost0, cost, it
