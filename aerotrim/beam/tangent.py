@@ -368,7 +368,8 @@ class BeamChain:
         return Phi
 
     def point_jacobian(self, fr, points):
-        """Rows of ``J = dh/deps`` (len(points), 12, n) of the given points (needs ``twists``)."""
+        """Rows of ``J = dh/deps`` (len(points), 12, n) of the given points (needs ``twists``):
+        position rows in m, frame rows dimensionless, per unit strain (body axes)."""
         points = np.asarray(points, int)
         m = len(points)
         J = np.einsum("kab,nb->kan", self._rigid_maps(fr, points), fr.Xi)
