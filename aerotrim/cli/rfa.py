@@ -38,8 +38,9 @@ def register(subparsers):
                    help="number of lag roots (default 4; not with --roots)")
     p.add_argument("--roots", default=None, metavar="R1,R2,...",
                    help="lag roots in reduced-frequency units (comma separated; sign made negative)")
-    p.add_argument("--constraints", type=int, choices=[0, 1, 2, 3], default=0,
-                   help="exact constraints: 1 Q~(0)=Q(0), 2 + Im at k_f, 3 + Re at k_f (default 0)")
+    p.add_argument("--constraints", type=int, choices=[0, 1, 2, 3], default=None,
+                   help="exact constraints: 1 Q~(0)=Q(0), 2 + Im at k_f, 3 + Re at k_f (default: "
+                        "Q~(0)=Q(0) on control and gust columns, none otherwise)")
     p.add_argument("--constraint-k", type=nonnegative_float, default=None, metavar="K",
                    help="k_f of constraints 2 and 3 (a tabulated k)")
     p.add_argument("--weighting", choices=["none", "normalised", "physical"], default="none",
@@ -109,7 +110,7 @@ def rfa_command(args):
         for flag, value in (("--speed", args.speed), ("--density", args.density)):
             if value is not None:
                 raise InputError(flag, value, "--weighting physical (it only sets the physical weights)")
-    if args.constraint_k is not None and args.constraints < 2:
+    if args.constraint_k is not None and (args.constraints or 0) < 2:
         raise InputError("--constraint-k", args.constraint_k,
                          "--constraints 2 or 3 (k_f is where constraints 2 and 3 hold)")
     if args.method == "roger" and args.optimise_roots:

@@ -461,7 +461,8 @@ class NastranModal:
             raise InputError("--density", args.density, "to be left out for a nastran_modal problem "
                              f"(its density is {self.density:g} kg/m^3; set 'density' in the problem file)")
         lags = args.lags or (None if roots is not None else self.lags)
-        fit, notes = self.fit_table(lags=lags, weighting=args.weighting, constraints=args.constraints,
+        fit, notes = self.fit_table(lags=lags, weighting=args.weighting,
+                                    constraints=1 if args.constraints is None else args.constraints,
                                     optimise_roots=args.optimise_roots, rfa=args.method,
                                     weight_speed=args.speed, roots=roots, constraint_k=args.constraint_k)
         if out is not None:
