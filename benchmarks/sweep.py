@@ -6,7 +6,8 @@ The study: speed 40-78 m/s (20 values) x altitude 0-4500 m (10 values), level-fl
 continuation along speed (batches of 10 cases = half a chain), exact linearisation; every case
 committed to an SQLite store.
 
-Timings (medians of ``repeats`` runs, each on a fresh store):
+Timings (medians of ``repeats`` runs, each on a fresh store; the executors' runs interleaved round
+robin so that a change of the machine's load hits them alike):
 
 * ``warm``: the executor is started and every worker has built the study's model before the timing
   (a run on a throw-away store), so the time is the study alone: what a long study pays per case;
@@ -147,35 +148,54 @@ def main():
         per_row = store_cost(tmp)
         print(f"store: {per_row * 1e6:.0f} us per committed row (SQLite WAL, one transaction per row)")
 
-        seq = Sequential()
-        Sweep(study()).run(store=Path(tmp) / "warm_seq.sqlite", executor=seq, progress=False)
-        t_seq, st_seq = timed_runs(lambda: Sweep(study()), seq, repeats, tmp)
-        print(f"\nin-process        warm {t_seq:7.3f} s  {t_seq / N_CASES * 1e3:6.2f} ms/case  "
-              f"{_busy(st_seq, t_seq)}")
-
-        results = {}
-        kinds = [] if "--dask-only" in sys.argv else [("process pool", lambda n: ProcessPool(n))]
+        # every executor started and warmed first, then their runs interleaved (round robin, the
+        # order rotated each round), so a change of the machine's load hits all of them alike
+        names = ["in-process", "process pool 1", "process pool 2"]
+        makers = {"in-process": Sequential, "process pool 1": lambda: ProcessPool(1),
+                  "process pool 2": lambda: ProcessPool(2)}
         if use_dask:
-            kinds.append(("dask local", lambda n: Dask(workers=n, local=True)))
-        for name, make in kinds:
-            for n in (1, 2):
-                ex = make(n)
-                try:
-                    warm_executor(ex, tmp)
-                    t, st = timed_runs(lambda: Sweep(study()), ex, repeats, tmp)
-                finally:
-                    ex.close()
-                results[(name, n)] = t
-                print(f"{name:<13s} {n}   warm {t:7.3f} s  {t / N_CASES * 1e3:6.2f} ms/case  "
-                      f"{_busy(st, t)}")
-            t1, t2 = results[(name, 1)], results[(name, 2)]
+            names += ["dask local 1", "dask local 2"]
+            makers["dask local 1"] = lambda: Dask(workers=1, local=True)
+            makers["dask local 2"] = lambda: Dask(workers=2, local=True)
+        if "--dask-only" in sys.argv:
+            names = [n for n in names if not n.startswith("process")]
+        executors = {}
+        try:
+            for n in names:
+                executors[n] = makers[n]()
+                warm_executor(executors[n], tmp)
+            times = {n: [] for n in names}
+            stats = {}
+            for rep in range(repeats):
+                order = names[rep % len(names):] + names[:rep % len(names)]
+                for n in order:
+                    t, stats[n] = timed_runs(lambda: Sweep(study()), executors[n], 1, tmp)
+                    times[n].append(t)
+        finally:
+            for ex in executors.values():
+                ex.close()
+        med = {n: statistics.median(v) for n, v in times.items()}
+        t_seq = med["in-process"]
+        print()
+        for n in names:
+            print(f"{n:<16s} warm {med[n]:7.3f} s  {med[n] / N_CASES * 1e3:6.2f} ms/case  "
+                  f"{_busy(stats[n], med[n])}")
+        for kind in ("process pool", "dask local"):
+            if f"{kind} 1" not in med:
+                continue
+            t1, t2 = med[f"{kind} 1"], med[f"{kind} 2"]
             over = (t1 - t_seq) / N_CASES
-            print(f"{name:<13s}     speed-up 2 workers / 1: {t1 / t2:.2f}x; overhead per case "
-                  f"vs in-process {over * 1e3:+.3f} ms ({over / (t_seq / N_CASES) * 100:+.0f} %)")
-            wall, startup, st = cold_run(lambda: make(2), tmp)
+            print(f"{kind:<13s} speed-up 2 workers / 1: {t1 / t2:.2f}x; overhead per case vs "
+                  f"in-process {over * 1e3:+.3f} ms ({over / (t_seq / N_CASES) * 100:+.0f} %)")
+        for kind, make in (("process pool", lambda: ProcessPool(2)),
+                           ("dask local", lambda: Dask(workers=2, local=True))):
+            if f"{kind} 2" not in med:
+                continue
+            wall, startup, st = cold_run(make, tmp)
             build = max(st.build_times) if st.build_times else float("nan")
-            print(f"{name:<13s} 2   cold {wall:7.3f} s  (start-up {startup:.2f} s, model build "
-                  f"{build:.2f} s per worker, in parallel)")
+            print(f"{kind:<13s} 2 workers cold {wall:7.3f} s  (start-up {startup:.2f} s, model build "
+                  f"and Functions {build:.2f} s per worker, in parallel; shipped "
+                  f"{st.shipped_bytes / 1024:.0f} kB, serialised in {st.ship_time * 1e3:.0f} ms)")
     print(thread_report().replace("machine:", "after:  "))
 
 

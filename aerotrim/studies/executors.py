@@ -267,7 +267,7 @@ class Dask:
                 # queue): a worker never waits a round trip for its next batch
                 with dask.config.set({"distributed.scheduler.worker-saturation": float("inf")}):
                     self.cluster = LocalCluster(n_workers=self.n, threads_per_worker=1,
-                                                processes=True, dashboard_address=None,
+                                                processes=True, dashboard_address=":0",
                                                 silence_logs=logging.CRITICAL)
             finally:
                 _restore_sigint(old)
@@ -325,7 +325,10 @@ class Dask:
         try:
             # results gathered in the background as tasks finish (no round trip per result);
             # rows streamed case by case as worker events are written in between
-            ac = as_completed(list(futs), with_results=True, raise_errors=False)
+            # (this client's loop: with several clients in one process the default one may be
+            # another, and the results would never arrive)
+            ac = as_completed(list(futs), loop=self.client.loop, with_results=True,
+                              raise_errors=False)
             while not ac.is_empty():
                 for f, res in ac.next_batch(block=False):
                     b = futs.pop(f)
