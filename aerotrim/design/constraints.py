@@ -4,8 +4,10 @@ All responses are functions of the design vector ``z = [t_1..t_n (gauges), gains
 CasADi state matrices of :class:`aerotrim.ase.ASEModel` (``A(V, rho, p)``, ``p = [t - 1, gains]``):
 
 * **flutter damping** (KS-aggregated): for every speed ``V_j`` of the flutter sweep and every root
-  ``lambda`` of ``A(V_j)`` with ``Im >= 0`` and ``|lambda| <= omega_max`` (the aeroelastic roots;
-  real lag roots enter with ``s = -1``), ``s = Re(lambda)/|lambda| = -zeta``;
+  ``lambda`` of ``A(V_j)`` with ``Im >= 0`` and ``|lambda| <= omega_max`` (the aeroelastic roots),
+  ``s = Re(lambda) / sqrt(Im(lambda)^2 + omega_floor^2)`` (``~ -zeta`` for the oscillatory roots,
+  ``omega_floor`` = 10 rad/s; real roots, e.g. divergence, enter smoothly; ``s = 0`` exactly on the
+  imaginary axis);
   ``KS = s_max + ln(sum exp(rho_KS (s - s_max))) / rho_KS``; constraint ``KS <= -zeta_req``.
   Derivative of an eigenvalue from the left/right eigenvectors:
   ``d lambda = u^H dA v / (u^H v)``, so ``d KS / dz = d/dz <W, A(z)>`` with the numeric weight
@@ -77,6 +79,7 @@ class ASEDesign:
         self.dm = dm
         self.density = float(density or dm.density)
         self.gain_names = [g for _, g in gains]
+        self.sensor_outputs = [s for s, _ in gains]
         self.names = [f"t{i + 1}" for i in range(dm.n_zones)] + self.gain_names
         self.n = len(self.names)
         acts = ()
@@ -106,6 +109,8 @@ class ASEDesign:
         A, B, C, D = ase.function(V, self.density, p)
         nx = A.shape[0]
         self.nx = nx
+        self._aero_states = np.array([i for i, nm in enumerate(ase.state_names)
+                                      if not nm.startswith("gust")])
         W = ca.MX.sym("W", nx, nx)
         inner = ca.dot(W, A)
         self._A = ca.Function("A", [z, V], [A])
@@ -158,14 +163,22 @@ class ASEDesign:
         if key not in self._cache:
             if len(self._cache) > 512:
                 self._cache.clear()
-            lam, vl, vr = eig(self.A(z, V), left=True, right=True)
+            # the gust-filter states are not driven by the others (block triangular A): their poles
+            # (a defective double pole for Dryden) are left out, the rest are exactly the
+            # eigenvalues of the remaining block
+            k = self._aero_states
+            lam, vl, vr = eig(self.A(z, V)[np.ix_(k, k)], left=True, right=True)
             self._cache[key] = (lam, vl, vr)
         return self._cache[key]
 
-    @staticmethod
-    def _pmat(vl, vr, k):
+    def _pmat(self, vl, vr, k):
+        """``d lambda_k / dA`` (complex, full state size): ``conj(u) v^T / (u^H v)`` on the
+        aeroelastic block, zero on the gust-filter states."""
         u, v = vl[:, k], vr[:, k]
-        return np.outer(np.conj(u), v) / (np.conj(u) @ v)
+        P = np.zeros((self.nx, self.nx), complex)
+        idx = self._aero_states
+        P[np.ix_(idx, idx)] = np.outer(np.conj(u), v) / (np.conj(u) @ v)
+        return P
 
     def _grad_lambda(self, z, V, k):
         """``(d lambda/dz, d lambda/dV)`` of root ``k`` of ``A(z, V)`` (complex)."""
@@ -182,33 +195,41 @@ class ASEDesign:
         return [k for k in range(lam.size) if lam[k].imag >= 0 and abs(lam[k]) <= omega_max]
 
     # ------------------------------------------------------------------ flutter
-    def flutter_ks(self, z, speeds, rho_ks=200.0, omega_max=np.inf, gradient=True):
+    def flutter_ks(self, z, speeds, rho_ks=200.0, omega_max=np.inf, gradient=True,
+                   speed_gradient=False, omega_floor=10.0):
         """KS envelope of ``s = Re(lambda)/|lambda|`` (= -zeta) over ``speeds`` (m/s) and the
-        aeroelastic roots; returns ``(KS, dKS/dz)``."""
+        aeroelastic roots; returns ``(KS, dKS/dz)`` (and ``dKS/dV_j`` per speed with
+        ``speed_gradient=True``). The measure is ``s = Re(lambda) / sqrt(Im(lambda)^2 +
+        omega_floor^2)`` (``~ -zeta`` for an oscillatory root well above ``omega_floor`` rad/s,
+        ``Re(lambda) / omega_floor`` for a real one), smooth everywhere and zero exactly where a
+        root crosses the imaginary axis (flutter or divergence)."""
         z = self._check(z)
         vals, where = [], []
         for V in speeds:
             lam = self._eig(z, V)[0]
             for k in self.roots(z, V, omega_max):
-                vals.append(lam[k].real / abs(lam[k]))
+                vals.append(lam[k].real / np.hypot(lam[k].imag, omega_floor))
                 where.append((V, k))
         val, w = ks(vals, rho_ks)
         if not gradient:
             return val, None
         g = np.zeros(self.n)
-        for V in speeds:
+        gV = np.zeros(len(speeds))
+        for j, V in enumerate(speeds):
             lam, vl, vr = self._eig(z, V)
             Wm = np.zeros((self.nx, self.nx))
             for wk, (Vk, k) in zip(w, where):
-                if Vk != V or wk < 1e-14 or abs(lam[k].imag) < 1e-9 * abs(lam[k]):
+                if Vk != V or wk < 1e-14:
                     continue
                 a, b = lam[k].real, lam[k].imag
-                r3 = abs(lam[k]) ** 3
                 P = self._pmat(vl, vr, k)
-                Wm += wk * ((b * b / r3) * P.real - (a * b / r3) * P.imag)
+                D = np.hypot(b, omega_floor)
+                Wm += wk * (P.real / D - (a * b / D ** 3) * P.imag)
             if np.any(Wm):
-                g += np.array(self._gA(z, V, Wm)[0]).ravel()
-        return val, g
+                gz, gv = self._gA(z, V, Wm)
+                g += np.array(gz).ravel()
+                gV[j] = float(gv)
+        return (val, g, gV) if speed_gradient else (val, g)
 
     def _max_re(self, z, V, omega_max):
         lam = self._eig(z, V)[0]

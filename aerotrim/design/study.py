@@ -194,15 +194,25 @@ def build(spec, reference=None, wing=None):
     if spec["objective"] == "mass":
         m0 = d.mass(d.z0)[0]
         obj = Response("mass", d.mass, None, scale=m0, unit="kg")
-    else:
-        sweep = np.linspace(0.5 * Vreq, 3.0 * Vreq, 26)
+        return dm, d, resp, obj
+    # maximise the cleared speed V_r (an extra variable, last in x): every aeroelastic root damped
+    # (KS <= -zeta_req) at the speeds c_j V_r, c_j = 0.3 .. 1; dKS/dV_r = sum_j c_j dKS/dV_j
+    n = d.n
+    cj = np.linspace(0.3, 1.0, max(c["flutter_speeds"], 8))
 
-        def vf(z):
-            v, g = d.flutter_speed(z, sweep, om)
-            if v is None:
-                raise InputError("flutter speed", None, f"a flutter point below {sweep[-1]:.0f} m/s")
-            return v, g
-        obj = Response("flutter_speed", vf, None, scale=Vreq, unit="m/s")
+    def pad(f):
+        def g(x):
+            v, gr = f(x[:n])
+            return v, np.append(gr, 0.0)
+        return g
+    resp = [Response(r.name, pad(r.fun), r.bound, r.kind, r.scale, r.unit) for r in resp]
+
+    def ks_v(x):
+        v, gz, gV = d.flutter_ks(x[:n], cj * x[n], rho_ks, om, speed_gradient=True)
+        return v, np.append(gz, gV @ cj)
+    resp.insert(0, Response("flutter_damping_ks", ks_v, -zreq, "upper", 0.01, "-zeta"))
+    obj = Response("flutter_speed", lambda x: (float(x[n]), np.eye(n + 1)[n]), None, scale=Vreq,
+                   unit="m/s")
     return dm, d, resp, obj
 
 
@@ -232,6 +242,7 @@ def run(spec, report=None, verify_final=True):
     nz = spec["model"]["zones"]
     z = np.concatenate([np.full(nz, spec["gauges"]["start"]),
                         np.array([x["start"] for x in spec.get("gain", [])])])
+    vr = spec["objective"] == "flutter_speed"
     t_build = t_solve = 0.0
     total_it, cycles, history = 0, [], []
     res = None
@@ -239,7 +250,14 @@ def run(spec, report=None, verify_final=True):
         t0 = time.perf_counter()
         dm, d, resp, obj = build(spec, z[:nz], wing)
         t_build += time.perf_counter() - t0
-        lo, hi = _bounds(spec, nz, z[:nz], z[nz:], s["move_limit"])
+        lo, hi = _bounds(spec, nz, z[:nz], z[nz:d.n], s["move_limit"])
+        if vr:
+            VD = spec["constraints"]["dive_speed"]
+            if z.size == d.n:                       # start: just below the start design's flutter
+                v0 = d.flutter_speed(z, np.linspace(0.3 * VD, 4 * VD, 38),
+                                     spec["constraints"]["omega_max"], gradient=False)[0]
+                z = np.append(z, 0.98 * (v0 or 0.3 * VD))
+            lo, hi = np.append(lo, 0.3 * VD), np.append(hi, 4.0 * VD)
         say(f"database cycle {cycle + 1}: basis {dm.n_basis} at the current design, "
             f"{len(resp)} constraints, move limit {s['move_limit']:g}")
         res = solve(obj, resp, z, lo, hi, d.names, s["max_iter"], s["tol"], say,
@@ -250,7 +268,7 @@ def run(spec, report=None, verify_final=True):
         change = float(np.max(np.abs(res["z"][:nz] - z[:nz]) / z[:nz]))
         if spec.get("gain"):
             span = np.array([x["upper"] - x["lower"] for x in spec["gain"]])
-            change = max(change, float(np.max(np.abs(res["z"][nz:] - z[nz:]) / span)))
+            change = max(change, float(np.max(np.abs(res["z"][nz:d.n] - z[nz:d.n]) / span)))
         cycles.append({"cycle": cycle + 1, "status": res["status"], "iterations": res["iterations"],
                        "objective": res["objective"], "max_relative_move": change})
         say(f"  cycle {cycle + 1}: {res['status']}, {obj.name} {res['objective']:.6g} {obj.unit}, "
@@ -261,10 +279,14 @@ def run(spec, report=None, verify_final=True):
     K = kkt(res, lo, hi)
     names = d.names
     raw = res["_gcb"].raw(z) if res["_gcb"] is not None else {}
+    x_full, z = z, z[:d.n]
     cons = {}
     for r in resp:
         v = raw[r.name]
         cons[r.name] = {"value": v, "bound": r.bound, "kind": r.kind, "unit": r.unit}
+    if vr:
+        cons["cleared_speed"] = {"value": float(x_full[-1]), "bound": None, "kind": "objective",
+                                 "unit": "m/s"}
     vf = d.flutter_speed(z, np.linspace(0.3 * spec["constraints"]["dive_speed"],
                                         4 * spec["constraints"]["dive_speed"], 38),
                          spec["constraints"]["omega_max"], gradient=False)[0]
