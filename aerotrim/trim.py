@@ -365,6 +365,11 @@ class TrimProblem:
         if method not in ("auto", "newton", "ipopt"):
             raise InputError("method", method, '"auto", "newton" or "ipopt"')
         m = self.model
+        hook = getattr(m, "solve_trim", None)      # a model's own square solver (FlexibleWing)
+        if hook is not None:
+            res = hook(self, tol, method)
+            if res is not None:
+                return res
         free = list(self._free_params)
         comp = self._structure()
         theta = self._theta(comp)

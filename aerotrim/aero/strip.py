@@ -21,6 +21,13 @@ with Sears' function referred to the mid-chord line of the (straight) wing:
 Aerodynamic options (``aero``): ``"theodorsen"`` (exact C(k)), ``"peters"`` (the N-state
 finite-state C_N(k)), ``"jones"`` (R.T. Jones' two-lag C(k)), ``"quasi-steady"`` (C = 1 with the
 apparent-mass terms) and ``"steady"`` (C = 1, circulatory stiffness only: no rate or mass terms).
+
+The section data and the corrections (Prandtl-Glauert, tip loss) are those of
+:mod:`aerotrim.aero.sections`, shared with the nonlinear time-domain strips
+(:mod:`aerotrim.aero.strip_nonlinear`). The GAFs are taken about an unloaded wing (zero steady lift),
+where the two force-direction options of the nonlinear strips coincide to first order (lift along
+the section normal). The nonlinear strips linearised about the undeformed wing give these GAFs
+(``tests/test_strip_equivalence.py``: quasi-steady and Peters inflow to 1e-8).
 """
 
 from __future__ import annotations
@@ -34,6 +41,7 @@ from .gaf import GAF
 from .indicial import sears
 from .peters import equivalent_theodorsen
 from .section import section_coefficients
+from .sections import prandtl_glauert_factor, tip_loss_factor
 from .theodorsen import jones, theodorsen
 
 __all__ = ["AERO_KINDS", "StripSet", "StripAero", "lift_deficiency", "prandtl_glauert",
@@ -43,23 +51,22 @@ AERO_KINDS = ("theodorsen", "peters", "jones", "quasi-steady", "steady")
 
 
 def prandtl_glauert(lift_slope, mach):
-    """Compressible lift slope ``cla / sqrt(1 - M^2)`` (1/rad), for 0 <= M < 1."""
+    """Compressible lift slope ``cla / sqrt(1 - M^2)`` (1/rad), for 0 <= M < 1
+    (:func:`aerotrim.aero.sections.prandtl_glauert_factor`, shared with the nonlinear strips)."""
     if not 0.0 <= mach < 1.0:
         raise InputError("mach", mach, "a subsonic Mach number 0 <= M < 1")
-    return lift_slope / np.sqrt(1.0 - mach * mach)
+    return lift_slope * float(prandtl_glauert_factor(mach * mach))
 
 
 def tip_loss(y, semi_span, chord, tau):
-    """Spanwise lift-correction factor ``f = 1 - exp(-tau s)``, ``s = (semi_span - y) / chord``.
-
-    ``tau = None`` or ``0`` returns ones (no tip loss).
+    """Spanwise lift-correction factor ``f = 1 - exp(-tau s)``, ``s = (semi_span - y) / chord``
+    (:func:`aerotrim.aero.sections.tip_loss_factor` with the chord as reference length, shared
+    with the nonlinear strips). ``tau = None`` or ``0`` returns ones (no tip loss).
     """
     y = np.asarray(y, float)
     if not tau:
         return np.ones_like(y)
-    if tau < 0:
-        raise InputError("tip_loss", tau, "a non-negative decay rate tau (1/chord)")
-    return 1.0 - np.exp(-tau * (semi_span - y) / chord)
+    return tip_loss_factor(semi_span - y, chord, tau)
 
 
 def lift_deficiency(k, aero="theodorsen", n_inflow=6):

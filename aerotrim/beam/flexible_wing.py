@@ -33,7 +33,9 @@ import numpy as np
 from ..errors import InputError
 from ..model import Model
 from ..problems import number, section
-from .members import Aerofoil, LumpedMass, Member, Section
+from ..results import Record
+from ..trim import TrimResult
+from .members import Aerofoil, LumpedMass, Member, PointLoad, Section
 from .statics import continuation
 from .strip import strip_function
 from .structure import BeamStructure, moment_hforce
@@ -45,13 +47,14 @@ G0 = 9.80665
 
 
 @dataclass
-class Equilibrium:
-    """A static aeroelastic equilibrium of a flexible wing.
+class Equilibrium(TrimResult, Record):
+    """A static aeroelastic equilibrium of a flexible wing: the :class:`aerotrim.TrimResult` of
+    ``aerotrim.trim(wing, aerotrim.Equilibrium(), ...)`` with the beam's own quantities.
 
     Attributes
     ----------
-    x, u, p : ndarray
-        Model state (strains, zero rates, zero inflow), controls and parameters.
+    x, u, p, xdot : ndarray
+        Model state (strains, zero rates, zero inflow), controls, parameters, zero derivatives.
     eps : ndarray
         Strains.
     h : ndarray
@@ -60,23 +63,34 @@ class Equilibrium:
         Newton iterations and load steps.
     """
 
-    wing: object
-    x: np.ndarray
-    u: np.ndarray
-    p: np.ndarray
-    eps: np.ndarray
-    h: np.ndarray
-    iterations: int
-    steps: int
+    record_kind = "equilibrium"
+    eps: np.ndarray = None
+    h: np.ndarray = None
+    steps: int = 1
+
+    @property
+    def wing(self):
+        """The :class:`FlexibleWing` (the trimmed model)."""
+        return self.model
+
+    def _par(self, name):
+        return float(self.p[self.model.parameter_index(name)])
 
     @property
     def speed(self):
-        return float(self.p[0])
+        """Airspeed (m/s)."""
+        return self._par("speed")
 
     @property
-    def xdot(self):
-        """State derivatives at the equilibrium (zero), so ``aerotrim.linearize(wing, eq)`` works."""
-        return np.zeros_like(self.x)
+    def root_angle(self):
+        """Root pitch, nose up (rad)."""
+        return self._par("root_angle")
+
+    def to_dict(self):
+        """:meth:`summary` with the solver status and iterations (``record()`` kind
+        ``"equilibrium"``)."""
+        return {"status": self.status, "iterations": self.iterations, "steps": self.steps,
+                "residual": self.max_residual, **self.summary()}
 
     @property
     def tip_position(self):
@@ -86,7 +100,7 @@ class Equilibrium:
     @property
     def tip_displacement(self):
         """Tip displacement from the undeformed wing at the same root angle (m, body frame)."""
-        return self.tip_position - self.wing.undeformed_tip(self.p[2])
+        return self.tip_position - self.wing.undeformed_tip(self.root_angle)
 
     @property
     def tip_vertical_displacement(self):
@@ -99,6 +113,21 @@ class Equilibrium:
         return float(self.wing.tip_twist(self.eps))
 
     @property
+    def tip_chord_twist(self):
+        """Geometric twist of the tip chord in the root frame, nose up (rad): built-in twist plus
+        elastic twist plus the twist that bending and sweep of the deformed wing give the chord
+        (see :meth:`FlexibleWing.chord_twist`)."""
+        return float(self.wing.chord_twist(self.h, self.root_angle))
+
+    def chord_point_displacement(self, member, node, chord_fraction):
+        """Displacement (m, body frame) of the point at ``chord_fraction`` of the chord from the
+        leading edge at a node of a lifting member, from the undeformed wing at the same root
+        angle (see :meth:`FlexibleWing.chord_point`)."""
+        w = self.wing
+        return (w.chord_point(self.h, member, node, chord_fraction)
+                - w.chord_point(w.undeformed_h(self.root_angle), member, node, chord_fraction))
+
+    @property
     def root_loads(self):
         """Loads at the root: ``force``/``moment`` (N, N m, body frame, about the root point) that
         the wing applies to its clamp, and the internal resultants of the root element
@@ -108,13 +137,13 @@ class Equilibrium:
     def summary(self):
         """JSON-ready dict: speed, root angle, gravity, tip displacement [x, y, z] (m, body axes),
         tip twist (rad, nose up) and root loads (the keys of ``aerotrim static --json``)."""
-        return {"speed": self.speed, "root_angle": float(self.p[2]), "gravity": float(self.p[3]),
+        return {"speed": self.speed, "root_angle": self.root_angle, "gravity": self._par("gravity"),
                 "tip_displacement": self.tip_displacement.tolist(), "tip_twist": self.tip_twist,
                 "root_loads": self.root_loads}
 
     def __str__(self):
         d = self.tip_displacement
-        return (f"Equilibrium at V = {self.speed:.3f} m/s, root angle {self.p[2]:.4f} rad: tip "
+        return (f"Equilibrium at V = {self.speed:.3f} m/s, root angle {self.root_angle:.4f} rad: tip "
                 f"displacement ({d[0]:.4f}, {d[1]:.4f}, {d[2]:.4f}) m, tip twist "
                 f"{self.tip_twist:.5f} rad")
 
@@ -160,11 +189,12 @@ class FlexibleWing(Model):
         super().__init__(name, description)
         self.structure = st = structure
         self.loads = list(loads)
+        from ..aeroelastic.strips import BeamStrips
         self.aero = dict(aero or {})
-        for k, a in self.aero.items():
+        for k in self.aero:
             st.member_index(k)
-            if not isinstance(a, Aerofoil):
-                raise InputError(f"aero of member {k}", a, "an aerotrim.beam.Aerofoil")
+        #: the strips of the lifting members (:class:`aerotrim.aeroelastic.strips.BeamStrips`)
+        self.strips = BeamStrips(st, self.aero)
         self.tip_member = tip_member or st.members[-1].name
         st.member_index(self.tip_member)
         n = st.n_strains
@@ -192,19 +222,15 @@ class FlexibleWing(Model):
             self._flap[mname] = self.control(f"flap_{mname}", unit="rad",
                                              description=f"flap of member {mname}")
         epsdd = ca.vertcat(*[self.der(s) for s in epsd_s])
-        self._strip_funs = {mname: strip_function(a, st.side_sign[st.member_index(mname)])
-                            for mname, a in self.aero.items()}
-        self._strips = []         # (point index, member name, inflow state slice)
+        self._ip = {n: self.parameter_index(n) for n in self.parameter_names}
+        self._strip_funs = {key: strip_function(a, side)
+                            for key, (a, side) in self.strips.groups.items()}
+        self._strips = [(sp.point, sp.member, sp.inflow) for sp in self.strips.strips]
         lam_all, lamd_all = [], []
-        for k in st.strips:
-            pt = st.points[k]
-            mname = st.members[pt.member].name
-            if mname not in self.aero:
-                continue
-            ni = self.aero[mname].inflow_states
-            syms = [self.state(f"lam_{mname}_e{pt.element}_{i + 1}", unit="m/s",
+        for sp in self.strips.strips:
+            ni = sp.inflow.stop - sp.inflow.start
+            syms = [self.state(f"lam_{sp.member}_e{sp.element}_{i + 1}", unit="m/s",
                                description="Peters inflow state") for i in range(ni)]
-            self._strips.append((k, mname, slice(len(lam_all), len(lam_all) + ni)))
             lam_all += syms
             lamd_all += [self.der(s) for s in syms]
         self.n_inflow = len(lam_all)
@@ -226,7 +252,10 @@ class FlexibleWing(Model):
         tip = H[12 * st.node_index(self.tip_member, -1):][0:3]
         for i, ax in enumerate("xyz"):
             self.output(f"tip_{ax}", tip[i], unit="m", description=f"tip position {ax}_B")
-        self.output("tip_twist", self.tip_twist(eps), unit="rad", description="elastic tip twist")
+        self.output("tip_twist", self.tip_twist(eps), unit="rad",
+                    description="elastic tip twist: integral of the twist strain, nose up")
+        self.output("tip_chord_twist", self.chord_twist(H, alpha), unit="rad",
+                    description="geometric twist of the tip chord in the root frame, nose up")
         root = ca.mtimes(ca.DM(st.stiffness[0:4, 0:4]), eps[0:4] - ca.DM(st.initial_strain[0:4])) \
             / st.members[0].element_length
         for i, nm in enumerate(("root_axial", "root_torsion", "root_flap_moment", "root_chord_moment")):
@@ -274,14 +303,14 @@ class FlexibleWing(Model):
             F = F + st.point_load_hforce(H, self.loads)
         blocks = [F[12 * k:12 * k + 12] for k in range(st.n_points)]
         inflow = []
-        for k, mname, sl in (self._strips if strips else ()):
-            pt = st.points[k]
-            m = st.members[pt.member]
-            delta = self._flap[mname] if u is None else u[list(self.aero).index(mname)]
+        names = list(self.aero)
+        for sp in (self.strips.strips if strips else ()):
+            k, sl = sp.point, sp.inflow
+            delta = self._flap[sp.member] if u is None else u[names.index(sp.member)]
             sl_h = slice(12 * k, 12 * k + 12)
-            Fh, res = self._strip_funs[mname](H[sl_h], Hd[sl_h], Hdd[sl_h], lam[sl], lamd[sl],
-                                              V, rho, delta, m.length - pt.arc)
-            blocks[k] = blocks[k] + pt.weight * Fh
+            Fh, res = self._strip_funs[sp.group](H[sl_h], Hd[sl_h], Hdd[sl_h], lam[sl], lamd[sl],
+                                                 V, rho, delta, sp.d_tip)
+            blocks[k] = blocks[k] + sp.weight * Fh
             inflow.append(res)
         return ca.vertcat(*blocks), inflow
 
@@ -299,6 +328,41 @@ class FlexibleWing(Model):
             m = st.members[st.member_index(m.parent)]
         d = eps - (ca.DM(st.initial_strain) if isinstance(eps, (ca.SX, ca.MX)) else st.initial_strain)
         return ca.dot(ca.DM(w), d) if isinstance(eps, (ca.SX, ca.MX)) else float(w @ d)
+
+    def chord_twist(self, H, root_angle=0.0, member=None, node=-1):
+        """Geometric twist of the chord at a node in the root frame, nose up (rad).
+
+        ``atan2(-c_z, c_x)`` of the chord direction ``c = R^T w_y`` (towards the leading edge) in
+        the root frame ``R`` (body axes turned nose up by ``root_angle``): the built-in twist of the
+        members, the elastic twist and the twist that bending with sweep or dihedral gives the chord.
+        Zero for the undeformed untwisted wing; not the integral of the twist strain (that is
+        :meth:`tip_twist`, the elastic twist). ``H`` numeric (returns a float) or SX; default
+        node: the tip.
+        """
+        from .rotation import axis_rotation
+        k = self.structure.node_index(member or self.tip_member, node)
+        symbolic = isinstance(H, (ca.SX, ca.MX)) or isinstance(root_angle, (ca.SX, ca.MX))
+        wy = H[12 * k + 6:12 * k + 9]
+        c = ca.mtimes(axis_rotation(1, root_angle).T, wy if symbolic else ca.DM(np.asarray(wy, float)))
+        th = ca.atan2(-c[2], c[0])
+        return th if symbolic else float(th)
+
+    def chord_point(self, H, member, node, chord_fraction):
+        """Position (m, body frame) of the point at ``chord_fraction`` of the chord from the
+        leading edge at a node of a lifting member: ``p + (ref_axis - chord_fraction) c w_y``
+        (``w_y`` along the chord towards the leading edge). Numeric ``H``."""
+        if member not in self.strips.aerofoils:
+            raise InputError("member", member, f"a lifting member: one of {list(self.aero)}")
+        st = self.structure
+        m = st.members[st.member_index(member)]
+        node_ = int(node) % (m.elements + 1)
+        a = self.strips.aerofoils[member][min(node_, m.elements - 1)]
+        p, C = st.node_frame(H, member, node)
+        return p + (a.ref_axis - chord_fraction) * a.chord * C[:, 1]
+
+    def undeformed_h(self, root_angle=0.0):
+        """``h`` of every point of the undeformed wing at a root angle (numeric)."""
+        return self._static()["tangent"].chain.h(self.structure.initial_strain, root_angle)
 
     def undeformed_tip(self, root_angle=0.0):
         """Tip position of the undeformed wing at a root angle (m, body frame)."""
@@ -322,10 +386,11 @@ class FlexibleWing(Model):
                      tip_force=tip_force, tip_follower_force=tip_follower_force,
                      tip_moment=tip_moment)
         p = self.parameter_vector({k: v for k, v in given.items() if v is not None})
-        if not p[0] > 0:
-            raise InputError("speed", float(p[0]), "a positive airspeed (m/s)")
-        if not p[1] >= 0:
-            raise InputError("density", float(p[1]), "a non-negative density (kg/m^3)")
+        if not self._par(p, "speed") > 0:
+            raise InputError("speed", float(self._par(p, "speed")), "a positive airspeed (m/s)")
+        if not self._par(p, "density") >= 0:
+            raise InputError("density", float(self._par(p, "density")),
+                             "a non-negative density (kg/m^3)")
         return p
 
     # ------------------------------------------------------------------ static aeroelasticity
@@ -348,11 +413,17 @@ class FlexibleWing(Model):
         n = self.structure.n_strains
         return ca.SX.sym("eps", n), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.npar)
 
+    def _par(self, p, name):
+        """Parameter ``name`` of a parameter vector (numeric or symbolic)."""
+        return p[self._ip[name]]
+
     def _static_forces(self, H, u, p):
         z = ca.SX.zeros(H.numel())
+        q = lambda n: self._par(p, n)
         F, _ = self._external(H, z, z, ca.SX.zeros(max(self.n_inflow, 0)),
-                              ca.SX.zeros(max(self.n_inflow, 0)), p[0], p[1], p[3], u=u,
-                              tip_force=p[4], tip_follower=p[5], tip_moment=p[6])
+                              ca.SX.zeros(max(self.n_inflow, 0)), q("speed"), q("density"),
+                              q("gravity"), u=u, tip_force=q("tip_force"),
+                              tip_follower=q("tip_follower_force"), tip_moment=q("tip_moment"))
         return F
 
     def _build_tangent(self):
@@ -362,6 +433,7 @@ class FlexibleWing(Model):
         ``H``); built in O(1) per strip."""
         from .tangent import LoadModel, StaticTangent
         st = self.structure
+        i_a = self._ip["root_angle"]
         _, u, p = self._static_symbols()
         k_tip = st.node_index(self.tip_member, -1)
         s_tip = st.side_sign[st.member_index(self.tip_member)]
@@ -372,41 +444,43 @@ class FlexibleWing(Model):
         F_tip = F_tip + moment_hforce(-s_tip * tm * h[6:9], h)          # as in _external
         tip = ca.Function("static_tip", [h, tf, tff, tm], [F_tip, ca.densify(ca.jacobian(F_tip, h))])
         names = list(self.aero)
-        mapped = [([k_tip], tip, lambda u, p: (p[4], p[5], p[6]))]
-        for mname, sf in self._strip_funs.items():
-            rows = [(k, sl) for k, mn, sl in self._strips if mn == mname]
+        i_tf, i_tff, i_tm = (self._ip[n] for n in ("tip_force", "tip_follower_force", "tip_moment"))
+        i_v, i_rho, i_g = (self._ip[n] for n in ("speed", "density", "gravity"))
+        mapped = [([k_tip], tip, lambda u, p: (p[i_tf], p[i_tff], p[i_tm]))]
+        for key, sf in self._strip_funs.items():
+            rows = self.strips.of_group(key)
             if not rows:
                 continue
+            mname = key[0]
             ni = sf.size1_in(3)
             h, V, rho, delta, dtip, w = (ca.SX.sym(k, 12 if k == "h" else 1)
                                          for k in ("h", "V", "rho", "delta", "d_tip", "w"))
             Fh, _ = sf(h, ca.SX.zeros(12), ca.SX.zeros(12), ca.SX.zeros(ni), ca.SX.zeros(ni), V, rho,
                        delta, dtip)
             Fw = w * Fh
-            fun = ca.Function(f"static_strip_{mname}", [h, V, rho, delta, dtip, w],
+            fun = ca.Function(f"static_strip_{mname}_{key[1]}", [h, V, rho, delta, dtip, w],
                               [Fw, ca.densify(ca.jacobian(Fw, h))])
-            pts = [k for k, _ in rows]
-            m = st.members[st.member_index(mname)]
-            dtips = np.array([m.length - st.points[k].arc for k in pts])
-            weights = np.array([st.points[k].weight for k in pts])
+            pts = [sp.point for sp in rows]
+            dtips = np.array([sp.d_tip for sp in rows])
+            weights = np.array([sp.weight for sp in rows])
             j = names.index(mname)
             mapped.append((pts, fun, lambda u, p, j=j, dt=dtips, wt=weights:
-                           (p[0], p[1], u[j], dt, wt)))
+                           (p[i_v], p[i_rho], u[j], dt, wt)))
         q = st.point_inertia[:, 0, :]
-        weight = lambda u, p: (q[:, :, None] * np.array([0.0, 0.0, p[3]])).reshape(-1, 12)
+        weight = lambda u, p: (q[:, :, None] * np.array([0.0, 0.0, p[i_g]])).reshape(-1, 12)
         if self.loads:
             H = ca.SX.sym("H", 12 * st.n_points)
             loads = LoadModel(H, [u, p], st.point_load_hforce(H, self.loads), mapped=mapped,
                               constant=weight)
         else:
             loads = LoadModel(st.n_points, [u, p], None, mapped=mapped, constant=weight)
-        return StaticTangent(st, loads, root_angle=lambda u, p: p[2],
+        return StaticTangent(st, loads, root_angle=lambda u, p: p[i_a],
                              names=self.state_names[:self.n_strains])
 
     def _build_residual(self):
         st = self.structure
         eps, u, p = self._static_symbols()
-        H = st.kinematics(eps, p[2])
+        H = st.kinematics(eps, self._par(p, "root_angle"))
         r = st.generalised_force(H, eps, -self._static_forces(H, u, p)) \
             + st.elastic_force(eps, ca.SX.zeros(st.n_strains))
         return ca.Function("static_r", [eps, u, p], [r])
@@ -414,7 +488,8 @@ class FlexibleWing(Model):
     def _build_forces(self):
         eps, u, p = self._static_symbols()
         return ca.Function("static_F", [eps, u, p],
-                           [self._static_forces(self.structure.kinematics(eps, p[2]), u, p)])
+                           [self._static_forces(self.structure.kinematics(eps, self._par(p, "root_angle")),
+                                                u, p)])
 
     def _build_h(self):
         eps, _, _ = self._static_symbols()
@@ -461,39 +536,88 @@ class FlexibleWing(Model):
         -------
         Equilibrium
         """
-        f = self._static()
+        from ..conditions import Equilibrium as Static
+        from ..trim import TrimProblem
         p = self.parameters_for(speed, density, root_angle, gravity, tip_force, tip_follower_force,
                                 tip_moment)
-        u = self.control_vector(controls)
-        x0 = self.structure.initial_strain if guess is None else getattr(guess, "eps", guess)
         if method not in ("newton", "ipopt"):
             raise InputError("method", method, "'newton' or 'ipopt'")
+        tp = TrimProblem(self, Static(), dict(zip(self.parameter_names, p)))
+        for name, v in zip(self.control_names, self.control_vector(controls)):
+            tp.fix(name, v)
+        tp.square_options = {"steps": steps,
+                             "guess": None if guess is None else getattr(guess, "eps", guess)}
+        return tp.solve(tol=tol, method="ipopt" if method == "ipopt" else "newton")
+
+    def solve_trim(self, problem, tol, method="auto"):
+        """The square solver :func:`aerotrim.trim` uses for this wing (``TrimProblem.solve`` hook).
+
+        Takes the static equilibrium (condition ``aerotrim.Equilibrium``, no state held, no
+        parameter freed, no user equation): at rest the strain-rate, rate and inflow equations hold
+        exactly with zero rates and inflow (``A 0 + (V/b) 0 = c w34' = 0``), so the unknowns reduce
+        to the strains, solved on the static residual ``J^T(-F) + K(eps - eps0) = 0`` by Newton with
+        the exact recursive tangent (:class:`aerotrim.beam.tangent.StaticTangent`, LU reuse) and
+        load stepping from the unloaded wing (density, weight and tip loads ramped together,
+        ``problem.square_options["steps"]``, default 1), or by Ipopt on the same residual for
+        ``method="ipopt"``. Controls not fixed are held at their nominal values (the answer of the
+        generic regularised trim: any flap setting balances). Returns None for any other trim (the
+        generic path solves it) and raises :class:`SolveError` when Newton fails.
+        """
+        from ..conditions import Equilibrium as Static
+        if type(problem.condition) is not Static or problem._free_params or problem._user \
+                or set(problem._equations) != {f"der_{n}" for n in self.state_names} \
+                or any(n in problem._fixed for n in self.state_names):
+            return None
+        import time
+        t0 = time.perf_counter()
+        opts = getattr(problem, "square_options", {})
+        f = self._static()
+        p = problem.p.copy()
+        u = self.control_vector()
+        if problem._warm is not None:
+            u = problem._warm[2].copy()
+        for j, name in enumerate(self.control_names):
+            if name in problem._fixed:
+                u[j] = problem._fixed[name]
+        n = self.n_strains
+        guess = opts.get("guess")
+        if guess is None and problem._warm is not None:
+            guess = problem._warm[1][:n]
+        x0 = self.structure.initial_strain if guess is None else np.asarray(guess, float)
         T = f["tangent"]
         if method == "ipopt":
             from .statics import _ipopt
             eps, it = _ipopt(lambda x, _: f["r"](x, u, p), None, np.asarray(x0, float), tol)
-            ns = 1
+            ns, solver = 1, "ipopt"
         else:
             fun = lambda x, q: T.residual(x, u, q)
             jac = lambda x, q: T.jacobian(x, u, q)
             kw = dict(tol=tol, what=f"static aeroelastic residual of {self.name}", names=T.names)
+            steps = int(opts.get("steps", 1))
             if guess is not None:
                 p_of, steps = (lambda t: p), 1
             else:
+                ramp = [self._ip[k] for k in ("density", "gravity", "tip_force", "tip_follower_force",
+                                              "tip_moment")]
+
                 def p_of(t):
                     q = p.copy()
-                    q[1] *= t
-                    q[3] *= t
-                    q[4] *= t
-                    q[5] *= t
-                    q[6] *= t
+                    q[ramp] *= t
                     return q
             with _single_thread():
                 eps, it, ns, _ = continuation(fun, jac, x0, p_of, steps=steps, **kw)
+            solver = "newton"
         x = np.zeros(self.nx)
-        x[:self.n_strains] = eps
-        h = T.chain.h(eps, p[2])
-        return Equilibrium(self, x, u, p, eps, h, it, ns)
+        x[:n] = eps
+        h = T.chain.h(eps, self._par(p, "root_angle"))
+        r = np.asarray(T.residual(eps, u, p), float).ravel()
+        res = {f"eq_{nm}": 0.0 for nm in self.state_names}
+        for i in range(n):
+            res[f"eq_{self.state_names[n + i]}"] = float(r[i])
+        res.update({f"der_{nm}": 0.0 for nm in self.state_names})
+        return Equilibrium(self, problem.condition, x, u, p, np.zeros(self.nx), res,
+                           "Solve_Succeeded", it, time.perf_counter() - t0, [], solver,
+                           eps=eps, h=h, steps=ns)
 
     def root_loads(self, eq):
         """Root loads of an equilibrium (see :attr:`Equilibrium.root_loads`)."""
@@ -519,8 +643,10 @@ class FlexibleWing(Model):
             from .tangent import Buffered
             st = self.structure
             funs = {}
-            for mname, sf in self._strip_funs.items():
-                pts = [k for k, mn, _ in self._strips if mn == mname]
+            for key, sf in self._strip_funs.items():
+                rows = self.strips.of_group(key)
+                pts = [sp.point for sp in rows]
+                mname = key[0]
                 if not pts:
                     continue
                 ni = sf.size1_in(3)
@@ -532,11 +658,10 @@ class FlexibleWing(Model):
                 wrt = ca.vertcat(h, hd, hdd, lam, lamd)
                 jac = [ca.densify(ca.substitute(ca.jacobian(e, wrt), ca.vertcat(hd, hdd, lam, lamd),
                                                 ca.DM.zeros(24 + 2 * ni))) for e in (Fh, res)]
-                fun = ca.Function(f"strip_jac_{mname}", [h, V, rho, delta, dtip], jac)
-                m = st.members[st.member_index(mname)]
-                funs[mname] = (np.array(pts), np.array([st.points[k].weight for k in pts]),
-                               np.array([m.length - st.points[k].arc for k in pts]), ni,
-                               Buffered(fun.map(len(pts), "serial")))
+                fun = ca.Function(f"strip_jac_{mname}_{key[1]}", [h, V, rho, delta, dtip], jac)
+                funs[key] = (np.array(pts), np.array([sp.weight for sp in rows]),
+                             np.array([sp.d_tip for sp in rows]), ni,
+                             Buffered(fun.map(len(pts), "serial")))
             self._cache_lin = {"strip": funs}
         return self._cache_lin
 
@@ -558,7 +683,7 @@ class FlexibleWing(Model):
         T = self._static()["tangent"]
         strips = [k for k, _, _ in self._strips]
         with _single_thread():
-            fr = T.chain.frames(eq.eps, eq.p[2], twists=True)
+            fr = T.chain.frames(eq.eps, self._par(eq.p, "root_angle"), twists=True)
             J = dict(zip(strips, T.chain.point_jacobian(fr, strips)))     # dh_k/deps at strips
             K = T.jacobian(eq.eps, eq.u, eq.p)
             # J^T Q J is invariant under the rigid root rotation, so J at zero root angle serves
@@ -574,11 +699,12 @@ class FlexibleWing(Model):
         Ain = np.zeros((nl, nx))
         names = list(self.aero)
         strip_jac = {}
-        for mname, (pts, wts, dts, ni, fun) in lf["strip"].items():
+        for key, (pts, wts, dts, ni, fun) in lf["strip"].items():
             m_ = len(pts)
             c = 36 + 2 * ni
-            dF, dR = fun(eq.h.reshape(-1, 12)[pts], np.full(m_, eq.p[0]), np.full(m_, eq.p[1]),
-                         np.full(m_, eq.u[names.index(mname)]), dts)
+            dF, dR = fun(eq.h.reshape(-1, 12)[pts], np.full(m_, self._par(eq.p, "speed")),
+                         np.full(m_, self._par(eq.p, "density")),
+                         np.full(m_, eq.u[names.index(key[0])]), dts)
             dF = wts[:, None, None] * dF.reshape(m_, c, 12).transpose(0, 2, 1)
             dR = dR.reshape(m_, c, ni).transpose(0, 2, 1)
             strip_jac.update({int(k): (dF[i], dR[i]) for i, k in enumerate(pts)})
@@ -642,7 +768,7 @@ class FlexibleWing(Model):
         if eq is None:
             eq = self.equilibrium(speed=1.0, density=0.0, gravity=False)
         p = eq.p.copy()
-        p[1] = 0.0
+        p[self._ip["density"]] = 0.0
         K = np.asarray(self._static()["J"](eq.eps, eq.u, p), float)
         M = mass_matrix(st, eq.eps)
         w, V, names = modes_from_matrices(M, K, n)

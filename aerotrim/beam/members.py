@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..aero.sections import Aerofoil  # noqa: F401  (moved to aerotrim.aero.sections; alias kept)
 from ..errors import InputError
 
 __all__ = ["Section", "Aerofoil", "Member", "LumpedMass", "PointLoad", "DistributedLoad"]
@@ -91,68 +92,6 @@ class Section:
 
 
 @dataclass
-class Aerofoil:
-    """Strip-theory aerodynamic properties of a member's sections.
-
-    Parameters
-    ----------
-    chord : float
-        Chord (m).
-    ref_axis : float
-        Chordwise position of the beam reference axis, fraction of chord from the leading edge.
-    cl_alpha, cl0 : float
-        Lift slope (1/rad) and lift at zero angle of attack.
-    cd0, cm0 : float
-        Profile drag and pitching moment about the quarter chord (nose up positive).
-    cl_delta, cm_delta : float
-        Flap effectiveness (1/rad) on lift and quarter-chord moment.
-    alpha_stall : float
-        Simplified stall: the circulatory angle of attack saturates at +-alpha_stall (rad).
-    inflow_states : int
-        Peters finite-state inflow states per strip; 0 gives quasi-steady aerodynamics.
-    tip_loss : float
-        Tip-loss factor ``1 - exp(-tip_loss * d / b)`` on circulatory lift, ``d`` the distance from
-        the member's tip (m), ``b`` the semichord; 0 switches it off.
-    speed_of_sound : float
-        For the Prandtl-Glauert factor ``1/sqrt(1 - M^2)``; ``inf`` for incompressible flow.
-    """
-
-    chord: float
-    ref_axis: float = 0.5
-    cl_alpha: float = 2 * np.pi
-    cl0: float = 0.0
-    cd0: float = 0.0
-    cm0: float = 0.0
-    cl_delta: float = 0.0
-    cm_delta: float = 0.0
-    alpha_stall: float = np.inf
-    inflow_states: int = 6
-    tip_loss: float = 0.0
-    speed_of_sound: float = np.inf
-
-    def __post_init__(self):
-        if not self.chord > 0:
-            raise InputError("aerofoil chord", self.chord, "a positive chord (m)")
-        if not 0.0 <= self.ref_axis <= 1.0:
-            raise InputError("aerofoil ref_axis", self.ref_axis, "a chord fraction in [0, 1]")
-        if isinstance(self.inflow_states, bool) or int(self.inflow_states) != self.inflow_states \
-                or self.inflow_states < 0:
-            raise InputError("aerofoil inflow_states", self.inflow_states, "an integer >= 0")
-        self.inflow_states = int(self.inflow_states)
-        if not self.alpha_stall > 0:
-            raise InputError("aerofoil alpha_stall", self.alpha_stall, "a positive angle (rad)")
-
-    @property
-    def semichord(self):
-        return 0.5 * self.chord
-
-    @property
-    def midchord_ahead(self):
-        """Distance of the mid-chord ahead of the reference axis (m) (``d`` of Peters)."""
-        return (self.ref_axis - 0.5) * self.chord
-
-
-@dataclass
 class Member:
     """A straight (or pre-curved) beam member of constant-strain elements.
 
@@ -163,7 +102,9 @@ class Member:
         Undeformed length (m).
     elements : int
         Number of constant-strain elements (4 strains each).
-    section : Section
+    section : Section or sequence of Section
+        Cross section of the member, or one per element (spanwise-varying stiffness, mass,
+        inertia, CG and damping within one member; :meth:`element_section`).
     aero : Aerofoil or None
         Lifting surface properties; None for a non-lifting member.
     parent : str or None
@@ -183,7 +124,7 @@ class Member:
     name: str
     length: float
     elements: int
-    section: Section
+    section: Section | list
     aero: Aerofoil | None = None
     parent: str | None = None
     parent_node: int = -1
@@ -204,6 +145,16 @@ class Member:
         if self.side not in ("right", "left"):
             raise InputError(f"member {self.name}: side", self.side, "'right' or 'left'")
         self.initial_strain = _array(self.initial_strain, (4,), f"member {self.name}: initial_strain")
+        if not isinstance(self.section, Section):
+            secs = list(self.section)
+            if len(secs) != self.elements or not all(isinstance(s, Section) for s in secs):
+                raise InputError(f"member {self.name}: section", self.section,
+                                 f"a Section or {self.elements} of them (one per element)")
+            self.section = secs
+
+    def element_section(self, e):
+        """The :class:`Section` of element ``e`` (0-based from the member start)."""
+        return self.section if isinstance(self.section, Section) else self.section[e]
 
     @property
     def element_length(self):
@@ -264,6 +215,11 @@ class PointLoad:
     force, moment : array (3,)
         (N, N m). Dead loads: in the root (body) frame. Follower loads: in the deformed local frame.
     follower : bool
+    offset : array (3,)
+        Point of application from the node in the local beam frame (m; ``y`` along the chord
+        towards the leading edge, so ``(0, -0.25 c, 0)`` is a quarter chord aft of the reference
+        axis). The force there adds the moment ``(C offset) x force`` about the node, ``C`` the
+        deformed frame.
     """
 
     member: str
@@ -271,10 +227,12 @@ class PointLoad:
     force: np.ndarray = field(default_factory=lambda: np.zeros(3))
     moment: np.ndarray = field(default_factory=lambda: np.zeros(3))
     follower: bool = False
+    offset: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def __post_init__(self):
         self.force = _array(self.force, (3,), f"point load on {self.member}: force")
         self.moment = _array(self.moment, (3,), f"point load on {self.member}: moment")
+        self.offset = _array(self.offset, (3,), f"point load on {self.member}: offset")
 
 
 @dataclass

@@ -118,8 +118,8 @@ class BeamStructure:
         for i, m in enumerate(self.members):
             for e in range(m.elements):
                 sl = slice(self._offsets[i] + 4 * e, self._offsets[i] + 4 * e + 4)
-                K[sl, sl] = m.element_length * m.section.stiffness
-                C[sl, sl] = m.element_length * m.section.damping
+                K[sl, sl] = m.element_length * m.element_section(e).stiffness
+                C[sl, sl] = m.element_length * m.element_section(e).damping
                 eps0[sl] = m.initial_strain
         self.stiffness, self.damping, self.initial_strain = K, C, eps0
 
@@ -131,7 +131,7 @@ class BeamStructure:
                 for x, w in zip(xi, wi):
                     s = 0.5 * le * (1 + x)
                     pts.append(Point(i, e, s, e * le + s, 0.5 * le * w, "gauss"))
-                    Q.append(m.section.point_inertia(0.5 * le * w))
+                    Q.append(m.element_section(e).point_inertia(0.5 * le * w))
         self.n_gauss = len(pts)
         self._node_start = {}
         for i, m in enumerate(self.members):
@@ -287,9 +287,12 @@ class BeamStructure:
             for k, w in targets:
                 h = self.point_h(H, k)
                 f, M = ca.DM(ld.force), ca.DM(ld.moment)
+                C = ca.reshape(h[3:12], 3, 3)
                 if ld.follower:
-                    C = ca.reshape(h[3:12], 3, 3)
                     f, M = ca.mtimes(C, f), ca.mtimes(C, M)
+                off = getattr(ld, "offset", None)
+                if off is not None and np.any(off):
+                    M = M + ca.cross(ca.mtimes(C, ca.DM(off)), f)
                 F[k] = F[k] + (scale * w) * (ca.vertcat(f, ca.SX.zeros(9)) + moment_hforce(M, h))
         return ca.vertcat(*F)
 
