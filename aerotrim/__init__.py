@@ -55,6 +55,7 @@ _LAZY = {
     "MultipleShooting": "aerotrim.ocp",
     "Sweep": "aerotrim.studies",          # design studies (grids of cases, resumable store)
     "rms": "aerotrim.lti.random", "covariance": "aerotrim.lti.random", "lti": "aerotrim.lti",  # random response
+    "design": "aerotrim.design",          # aeroservoelastic design optimisation (seed 004)
 }
 _SUBPACKAGES = {"aircraft", "aero", "structures", "aeroelastic", "rfa", "ase", "ocp", "beam",
                 "frames", "cli", "wind", "compose"}

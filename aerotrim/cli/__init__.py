@@ -27,7 +27,7 @@ from ..errors import (AerotrimError, InputError, SolveError, clear_interrupt, in
                       note_interrupt)
 
 #: sub-command modules, each with ``register(subparsers)``
-COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static", "sweep", "ase", "reduce"]
+COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static", "sweep", "ase", "reduce", "optimise"]
 
 #: problem kind -> "module:function(problem_name, args)" run by ``aerotrim analyse``
 ANALYSE = {
