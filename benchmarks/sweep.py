@@ -13,6 +13,9 @@ robin so that a change of the machine's load hits them alike):
   (a run on a throw-away store), so the time is the study alone: what a long study pays per case;
 * ``cold``: start the workers, build, run: what a 200-case study costs end to end.
 
+``CPU bound`` = 2 w / (w + p) with w the workers' and p the parent's CPU time of the 2-worker run:
+the speed-up two free cores would allow (the parent commits rows and unpickles results).
+
 ``overhead per case`` = (warm time on 1 worker - warm in-process time) / 200: the cost of a task
 round trip (pickling the batch and its rows, scheduling) spread over its cases, with the same store
 writes on both sides. ``speed-up`` = warm time on 1 worker / warm time on 2 workers of the same
@@ -25,7 +28,6 @@ Run: python benchmarks/sweep.py [repeats] [--no-dask | --dask-only]
 """
 
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -56,18 +58,20 @@ def _busy(stats, wall):
             f"{stats.case_cpu / (wall * stats.workers) * 100:3.0f} % of it on a cpu]")
 
 
-def timed_runs(make_sweep, executor, repeats, tmp):
-    """Median wall time of ``repeats`` runs of the study on fresh stores (executor kept open)."""
-    times, stats = [], None
-    for i in range(repeats):
-        sw = make_sweep()
-        store = Path(tmp) / f"run_{id(executor)}_{i}_{time.time_ns()}.sqlite"
-        t0 = time.perf_counter()
-        res = sw.run(store=store, executor=executor, progress=False)
-        times.append(time.perf_counter() - t0)
-        stats = res.stats
-        assert len(res.ok) == N_CASES, res.summary()
-    return statistics.median(times), stats
+def timed_run(executor, tmp):
+    """One run of the study on a fresh store (executor kept open): ``(wall s, parent CPU s, stats)``."""
+    sw = Sweep(study())
+    store = Path(tmp) / f"run_{id(executor)}_{time.time_ns()}.sqlite"
+    t0, c0 = time.perf_counter(), time.process_time()
+    res = sw.run(store=store, executor=executor, progress=False)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    assert len(res.ok) == N_CASES, res.summary()
+    return wall, cpu, res.stats
+
+
+def median_run(runs):
+    """The run of median wall time (its own CPU figures go with it)."""
+    return sorted(runs, key=lambda r: r[0])[len(runs) // 2]
 
 
 def cold_run(make_executor, tmp):
@@ -84,6 +88,7 @@ def cold_run(make_executor, tmp):
 
 
 def warm_executor(ex, tmp):
+    """Start ``ex`` and let every worker build the study's model (throw-away store)."""
     if hasattr(ex, "start"):
         ex.start()
     # every worker builds the model (a tiny study of the same settings on a throw-away store)
@@ -164,29 +169,32 @@ def main():
             for n in names:
                 executors[n] = makers[n]()
                 warm_executor(executors[n], tmp)
-            times = {n: [] for n in names}
-            stats = {}
+            runs = {n: [] for n in names}
             for rep in range(repeats):
                 order = names[rep % len(names):] + names[:rep % len(names)]
                 for n in order:
-                    t, stats[n] = timed_runs(lambda: Sweep(study()), executors[n], 1, tmp)
-                    times[n].append(t)
+                    runs[n].append(timed_run(executors[n], tmp))
         finally:
             for ex in executors.values():
                 ex.close()
-        med = {n: statistics.median(v) for n, v in times.items()}
-        t_seq = med["in-process"]
+        med = {n: median_run(v) for n, v in runs.items()}
+        t_seq = med["in-process"][0]
         print()
         for n in names:
-            print(f"{n:<16s} warm {med[n]:7.3f} s  {med[n] / N_CASES * 1e3:6.2f} ms/case  "
-                  f"{_busy(stats[n], med[n])}")
+            t, cpu, st = med[n]
+            parent = cpu if n != "in-process" else cpu - st.case_cpu
+            print(f"{n:<16s} warm {t:7.3f} s  {t / N_CASES * 1e3:6.2f} ms/case  {_busy(st, t)} "
+                  f"parent cpu {parent / N_CASES * 1e3:.2f} ms/case")
         for kind in ("process pool", "dask local"):
             if f"{kind} 1" not in med:
                 continue
-            t1, t2 = med[f"{kind} 1"], med[f"{kind} 2"]
+            (t1, _, _), (t2, p2, st2) = med[f"{kind} 1"], med[f"{kind} 2"]
             over = (t1 - t_seq) / N_CASES
-            print(f"{kind:<13s} speed-up 2 workers / 1: {t1 / t2:.2f}x; overhead per case vs "
-                  f"in-process {over * 1e3:+.3f} ms ({over / (t_seq / N_CASES) * 100:+.0f} %)")
+            w = st2.case_cpu
+            bound = 2 * w / (w + p2)      # 2 workers and the parent on 2 free cores
+            print(f"{kind:<13s} speed-up 2 workers / 1: {t1 / t2:.2f}x measured (CPU bound on 2 "
+                  f"free cores {bound:.2f}x); overhead per case vs in-process "
+                  f"{over * 1e3:+.3f} ms ({over / (t_seq / N_CASES) * 100:+.0f} %)")
         for kind, make in (("process pool", lambda: ProcessPool(2)),
                            ("dask local", lambda: Dask(workers=2, local=True))):
             if f"{kind} 2" not in med:

@@ -289,13 +289,11 @@ def test_ctrl_c_exits_130_with_one_line_and_the_rerun_finishes(tmp_path):
     assert len(every) == 60 and len({r["case_id"] for r in every}) == 60
 
 
-def test_patil_sigma_builtin_at_sigma_one_matches_patil():
+def test_patil_sigma_builtin_at_sigma_one_matches_patil(tmp_path):
     """Seed 000: sigma = 1 is the published wing: flutter 32.21 m/s (finite-state inflow),
     divergence 37.29 m/s (Patil, Hodges & Cesnik 2001)."""
     sw = Sweep("studies/patil_sigma", grid={"sigma": [1.0, 2.0]})
-    import tempfile
-    with tempfile.TemporaryDirectory() as d:
-        res = sw.run(store=Path(d) / "p.sqlite")
+    res = sw.run(store=tmp_path / "p.sqlite")
     assert len(res.ok) == 2
     vf, vd = res.value("flutter_speed", sigma=1.0), res.value("divergence_speed", sigma=1.0)
     assert vf == pytest.approx(32.21, rel=0.01) and vd == pytest.approx(37.29, rel=0.01)

@@ -17,7 +17,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..errors import InputError
-from .common import add_force, check_directory, count
+from ..io.output import check_destination
+from .common import add_force, atomic_path, check_directory, count
 
 __all__ = ["register", "sweep_command"]
 
@@ -87,10 +88,13 @@ def sweep_command(args):
     if args.plot and not plots:
         raise InputError("--plot", args.spec, "a study with [[plot]] tables (y, x, optional by)")
     files = [_plot_name(sweep, pl) for pl in plots]
+    for name in files:
+        if "/" in name or "\\" in name:
+            raise InputError("[[plot]].file", name, "a file name (written inside --out)")
+    out = check_directory(args.out, "--out", files=files, force=args.force)
+    csv = None
     if args.csv:
-        files.append(Path(args.csv).name)
-    out = check_directory(args.out, "--out", files=[f for f in files if "/" not in f],
-                          force=args.force)
+        csv = check_destination(args.csv, "--csv", force=args.force, suffixes=(".csv",))
     store = Path(args.store) if args.store else out / f"{sweep.name}.sqlite"
     if store.exists() and store.is_dir():
         raise InputError("--store", str(store), "a .sqlite file path (this is a folder)")
@@ -103,9 +107,10 @@ def sweep_command(args):
         res.plot(pl["y"], pl["x"], by=pl.get("by"), contour=bool(pl.get("contour", False)),
                  path=path)
         written.append(str(path))
-    if args.csv:
-        res.to_csv(args.csv if "/" in args.csv else out / args.csv)
-        written.append(str(args.csv))
+    if csv is not None:
+        with atomic_path(csv) as tmp:
+            res.to_csv(tmp)
+        written.append(str(csv))
     if args.json:
         st = res.stats
         emit_json({"name": sweep.name, "store": str(store), "total": len(sweep.cases),

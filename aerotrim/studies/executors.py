@@ -25,6 +25,7 @@ three give the same numbers.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import json
 import multiprocessing as mp
 import os
 import signal
@@ -180,7 +181,9 @@ class ProcessPool:
             for idx, cid, inputs, todo, state in entries:
                 r = got.get(cid)
                 if todo and r is not None:
-                    out.append((idx, cid, inputs, False, r["state"] if r["status"] == "ok" else None))
+                    state = r["state"] if r["status"] == "ok" else None
+                    out.append((idx, cid, inputs, False,
+                                json.loads(state) if isinstance(state, str) else state))
                 else:
                     out.append((idx, cid, inputs, todo, state))
             return (index, out, warm)

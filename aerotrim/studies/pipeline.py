@@ -570,9 +570,17 @@ def run_case(ctx, inputs, warm):
             "worker": _worker()}, state
 
 
+def _json(obj):
+    """JSON text of a row field (None stays None); floats exact (repr), NaN/inf refused."""
+    return None if obj is None else json.dumps(obj, separators=(",", ":"), allow_nan=False)
+
+
 def run_batch(spec_json, batch, emit=None, functions=None):
     """Run one batch of the plan; return ``{"rows", "build_time", "worker", "batch_time"}``
     (times in s: the model build if this batch built it, the whole batch on the worker).
+
+    Each row's ``inputs``, ``outputs``, ``arrays`` and ``state`` are JSON text (encoded here, so
+    the parent that commits the rows does not spend its time encoding them).
 
     Parameters
     ----------
@@ -601,9 +609,11 @@ def run_batch(spec_json, batch, emit=None, functions=None):
                 warm = stored
             continue
         row, state = run_case(ctx, inputs, warm if warm_chain else None)
-        row.update(idx=idx, case_id=cid, inputs=inputs, state=state, batch=index)
         if warm_chain and row["status"] == "ok" and state is not None:
             warm = state
+        # JSON text made here, on the worker: the parent only commits it
+        row.update(idx=idx, case_id=cid, batch=index, inputs=_json(inputs), state=_json(state),
+                   outputs=_json(row["outputs"]), arrays=_json(row["arrays"]))
         rows.append(row)
         if emit is not None:
             emit(row)

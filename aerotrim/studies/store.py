@@ -48,7 +48,9 @@ CREATE INDEX IF NOT EXISTS cases_case_id ON cases (case_id);
 
 
 def _dumps(obj):
-    return None if obj is None else json.dumps(obj, separators=(",", ":"), allow_nan=False)
+    if obj is None or isinstance(obj, str):       # already JSON text (rows from run_batch)
+        return obj
+    return json.dumps(obj, separators=(",", ":"), allow_nan=False)
 
 
 def _loads(text):
@@ -103,8 +105,9 @@ class Store:
         return dict(self.db.execute("SELECT key, value FROM meta").fetchall())
 
     def append(self, row):
-        """Append one finished case (a dict from :func:`aerotrim.studies.pipeline.run_case`) as
-        one committed transaction."""
+        """Append one finished case (a row of :func:`aerotrim.studies.pipeline.run_batch`: its
+        ``inputs``, ``outputs``, ``arrays`` and ``state`` as JSON text or as dicts) as one
+        committed transaction."""
         self.db.execute(
             "INSERT INTO cases (case_id, idx, batch, inputs, outputs, arrays, state, status, "
             "message, elapsed, worker, finished) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",

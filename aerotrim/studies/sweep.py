@@ -37,6 +37,14 @@ from .store import Store
 __all__ = ["Sweep", "StudyResults", "RunStats"]
 
 
+def _terminal():
+    """Where the progress bar goes: stderr, or the stream under a line-filtering wrapper (the
+    CLI's, which holds text until a newline; a bar redraws its line with carriage returns)."""
+    stream = sys.stderr
+    inner = getattr(stream, "stream", None)
+    return inner if inner is not None and hasattr(inner, "write") else stream
+
+
 def _one_blas_thread():
     """One BLAS thread while the study runs in this process (small dense cases: threads only
     oversubscribe the cores; a 12x12 solve goes from milliseconds to microseconds)."""
@@ -246,7 +254,7 @@ class Sweep:
             if n_todo:
                 if progress:
                     from tqdm import tqdm
-                    bar = tqdm(total=n_todo, unit="case", desc=self.name, file=sys.stderr,
+                    bar = tqdm(total=n_todo, unit="case", desc=self.name, file=_terminal(),
                                dynamic_ncols=True, mininterval=0.5, smoothing=0.1)
                 if own and hasattr(ex, "start"):
                     ex.start()
@@ -282,9 +290,7 @@ class Sweep:
         path = Path(store) if store is not None else self.default_store()
         if not path.is_file():
             raise InputError("store", str(path), "an existing study store (run the study first)")
-        with Store(path) as st:
-            rows = st.rows(arrays=True)
-        return StudyResults(self, rows, stats, path)
+        return StudyResults(self, None, stats, path)
 
 
 #: units of the inputs and results aerotrim knows by name (SI; "-" dimensionless)
@@ -339,8 +345,16 @@ class StudyResults:
     """
 
     def __init__(self, sweep, rows, stats=None, path=None):
-        self.sweep, self.rows, self.stats, self.path = sweep, rows, stats, path
+        self.sweep, self._rows, self.stats, self.path = sweep, rows, stats, path
         self.inputs = list(sweep.cases[0]) if sweep.cases else []
+
+    @property
+    def rows(self):
+        """The rows, read from the store on first use."""
+        if self._rows is None:
+            with Store(self.path) as st:
+                self._rows = st.rows(arrays=True)
+        return self._rows
 
     def __len__(self):
         return len(self.rows)
