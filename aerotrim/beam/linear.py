@@ -56,7 +56,8 @@ _KINDS = ("extension", "torsion", "flap", "chord")
 
 
 def modes_from_matrices(M, K, n=None):
-    """Modes of ``K phi = omega^2 M phi`` (M symmetric positive definite, K possibly unsymmetric):
+    """Modes of ``K phi = omega^2 M phi`` (M symmetric positive definite, or semi-definite when
+    inertia is lumped at nodes: its massless directions are dropped; K possibly unsymmetric):
     frequencies (rad/s, ascending), mass-normalised shapes and names (one BLAS thread)."""
     from .tangent import single_thread
     with single_thread():
@@ -65,7 +66,15 @@ def modes_from_matrices(M, K, n=None):
 
 def _modes_from_matrices(M, K, n):
     Ms = 0.5 * (M + M.T)
-    if np.allclose(K, K.T, rtol=1e-9, atol=1e-9 * np.abs(K).max()):
+    symmetric = np.allclose(K, K.T, rtol=1e-9, atol=1e-9 * np.abs(K).max())
+    try:
+        sla.cholesky(Ms, check_finite=False)
+        singular = False
+    except sla.LinAlgError:
+        singular = True               # inertia lumped at nodes: massless strain directions
+    if singular:
+        w2, V = _singular_mass_modes(Ms, K, symmetric)
+    elif symmetric:
         w2, V = sla.eigh(0.5 * (K + K.T), Ms)
     else:
         w2, V = sla.eig(K, Ms)
@@ -84,6 +93,25 @@ def _modes_from_matrices(M, K, n):
         counts[kind] += 1
         names.append(f"{kind}{counts[kind]}")
     return w, V, names
+
+
+def _singular_mass_modes(Ms, K, symmetric):
+    """``K phi = omega^2 M phi`` with a singular (positive semi-definite) ``M``: the massless
+    directions have infinite frequency and are dropped. Symmetric ``K`` (positive definite): the
+    inverse problem ``M phi = mu K phi``, ``omega^2 = 1 / mu`` for ``mu > 0`` (``eigh``);
+    otherwise the QZ pencil with its infinite eigenvalues removed. Returns ``(omega^2, shapes)``
+    ascending, one column per finite mode."""
+    if symmetric:
+        mu, V = sla.eigh(Ms, 0.5 * (K + K.T))
+        keep = mu > 1e-12 * max(mu.max(), 0.0)
+        mu, V = mu[keep], V[:, keep]
+        order = np.argsort(-mu)
+        return 1.0 / mu[order], V[:, order]
+    w2, V = sla.eig(K, Ms)
+    ok = np.isfinite(w2) & (np.abs(w2) < 1e12 * np.abs(K).max() / max(np.abs(Ms).max(), 1e-300))
+    w2, V = w2[ok], V[:, ok]
+    order = np.argsort(w2.real)
+    return w2.real[order], V.real[:, order]
 
 
 def mass_matrix(structure, eps):
