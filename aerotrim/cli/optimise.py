@@ -33,7 +33,8 @@ def register(subparsers):
         help="aeroservoelastic design optimisation of a design spec (gauges, control gains)",
         description="Minimise structural mass or maximise the flutter speed of a clamped wing over "
                     "spanwise gauges and control gains, subject to flutter, divergence, gust RMS and "
-                    "loop-margin constraints, with exact sensitivities and Ipopt (seed 004).",
+                    "loop-margin constraints, with exact sensitivities and Ipopt (Karpel's fixed-basis "
+                    "modal design model).",
         epilog=_EPILOG)
     p.add_argument("spec", help="a design spec: built-in name (designs/goland_min_mass, see "
                                 "'aerotrim problems') or a path to a kind = \"design\" .toml file")
