@@ -273,6 +273,8 @@ class Sweep:
                 raise_if_interrupted()
         except KeyboardInterrupt:
             stats.interrupted = True
+            if bar is not None:
+                bar.leave = False            # the bar's line is cleared: Ctrl-C leaves one line
             raise
         finally:
             stats.startup = getattr(ex, "startup_time", 0.0)
@@ -321,6 +323,13 @@ def unit_of(name, spec=None):
 def _label(name, spec):
     unit = unit_of(name, spec)
     return f"{name} ({unit})" if unit and unit != "-" else name
+
+
+def _exact(v):
+    """A CSV cell: floats in full precision (repr), None empty."""
+    if v is None:
+        return ""
+    return repr(v) if isinstance(v, float) else str(v)
 
 
 def _fmt(v):
@@ -506,7 +515,8 @@ class StudyResults:
         return fig
 
     def to_csv(self, path):
-        """Write inputs, status, message and scalar results as CSV (one line per case)."""
+        """Write inputs, status, message, case time (s) and scalar results as CSV (one line per
+        case, floats in full precision)."""
         import csv
         names = self.result_names
         with open(path, "w", newline="") as fh:
@@ -515,6 +525,5 @@ class StudyResults:
             for r in self.rows:
                 w.writerow([r["inputs"].get(k) for k in self.inputs]
                            + [r["status"], r["message"] or "", r["elapsed"]]
-                           + [_fmt((r["outputs"] or {}).get(k)) if (r["outputs"] or {}).get(k)
-                              is not None else "" for k in names])
+                           + [_exact((r["outputs"] or {}).get(k)) for k in names])
         return path
