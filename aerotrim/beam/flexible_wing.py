@@ -18,9 +18,22 @@ Problem files (``kind = "flexible_wing"``)::
     [[member]] name, length, elements, EA, GJ, EI_flap, EI_chord (or stiffness = 4x4),
                mass, inertia (or inertia_chord + inertia_flap), cg = [y, z], damping_ratio,
                parent, side, sweep_deg, dihedral_deg, twist_deg, initial_strain
-               [member.aero] chord, ref_axis, cl_alpha, cd0, cm0, cl_delta, cm_delta,
-                             alpha_stall_deg, inflow_states, tip_loss, speed_of_sound
-    [[lumped_mass]] member, node, mass, offset = [x, y, z], inertia = [Ixx, Iyy, Izz]
+               [member.aero] chord, ref_axis, cl_alpha, cl0, cd0, cm0, cm_alpha, cl_delta,
+                             cm_delta, alpha_stall_deg, inflow_states, tip_loss, speed_of_sound,
+                             force_direction = "wind" (default) | "normal"
+               [[member.element]]  one per element: any section key (EA .. stiffness, mass,
+                             inertia, cg, damping_ratio) and [member.element.aero] keys that
+                             override the member's for that element (spanwise tables)
+    [[lumped_mass]] member, node, mass, offset = [x, y, z] (local frame: y along the chord
+                    towards the leading edge), inertia = [Ixx, Iyy, Izz]
+    [[point_load]]  member, node, force, moment (N, N m; body frame, or local if follower),
+                    follower = false, offset = [x, y, z] (point of application, local frame)
+
+Parameters are read by name everywhere (``speed``, ``density``, ``root_angle``, ``gravity``, the tip
+loads). The static equilibrium is ``aerotrim.trim(wing, aerotrim.Equilibrium(), ...)``: the wing's
+:meth:`FlexibleWing.solve_trim` hook gives the generic trim the beam's Newton with load stepping
+(:meth:`FlexibleWing.equilibrium` is a thin wrapper). Strip loads: :mod:`aerotrim.aero.strip_nonlinear`
+(local air velocity) coupled by :mod:`aerotrim.aeroelastic.strips`.
 """
 
 from __future__ import annotations
@@ -786,11 +799,12 @@ def _angle(table, key, where, default=0.0):
         else number(table, key, where, default=default)
 
 
-def _member(t, i):
-    where = f"member[{i}]"
-    if "name" not in t:
-        raise InputError(f"{where}.name", None, "a member name")
-    where = f"member {t['name']}"
+_SECTION_KEYS = ("EA", "GJ", "EI_flap", "EI_chord", "stiffness", "mass", "inertia", "inertia_flap",
+                 "inertia_chord", "cg", "damping_ratio")
+
+
+def _section(t, where):
+    """A :class:`Section` from a member (or ``[[member.element]]``) table."""
     if "stiffness" in t:
         K = np.asarray(t["stiffness"], float)
     else:
@@ -803,24 +817,62 @@ def _member(t, i):
     else:
         inertia = (number(t, "inertia_chord", where, default=0.0, nonnegative=True),
                    number(t, "inertia_flap", where, default=0.0, nonnegative=True), 0.0)
-    sec = Section(K, number(t, "mass", where, nonnegative=True), tuple(t.get("cg", (0.0, 0.0))),
-                  inertia, number(t, "damping_ratio", where, default=0.0, nonnegative=True) * K)
+    return Section(K, number(t, "mass", where, nonnegative=True), tuple(t.get("cg", (0.0, 0.0))),
+                   inertia, number(t, "damping_ratio", where, default=0.0, nonnegative=True) * K)
+
+
+def _aerofoil(a, w):
+    """An :class:`Aerofoil` from a ``[member.aero]`` table."""
+    return Aerofoil(chord=number(a, "chord", w, positive=True),
+                    ref_axis=number(a, "ref_axis", w, default=0.5),
+                    cl_alpha=number(a, "cl_alpha", w, default=2 * np.pi),
+                    cl0=number(a, "cl0", w, default=0.0),
+                    cd0=number(a, "cd0", w, default=0.0), cm0=number(a, "cm0", w, default=0.0),
+                    cm_alpha=number(a, "cm_alpha", w, default=0.0),
+                    cl_delta=number(a, "cl_delta", w, default=0.0),
+                    cm_delta=number(a, "cm_delta", w, default=0.0),
+                    alpha_stall=_angle(a, "alpha_stall", w, default=np.inf),
+                    inflow_states=int(a.get("inflow_states", 6)),
+                    tip_loss=number(a, "tip_loss", w, default=0.0, nonnegative=True),
+                    speed_of_sound=number(a, "speed_of_sound", w, default=np.inf, positive=True),
+                    force_direction=a.get("force_direction", "wind"))
+
+
+def _member(t, i):
+    """``(Member, aero)`` of a ``[[member]]`` table; ``[[member.element]]`` tables (one per element)
+    override the member's section keys and its ``aero`` keys element by element (spanwise-varying
+    properties inside one member); ``aero`` is then a list of aerofoils."""
+    where = f"member[{i}]"
+    if "name" not in t:
+        raise InputError(f"{where}.name", None, "a member name")
+    where = f"member {t['name']}"
+    n_el = t.get("elements", 8)
+    elements = t.get("element")
     aero = None
-    if "aero" in t:
-        a = section(t, "aero")
-        w = where + ".aero"
-        aero = Aerofoil(chord=number(a, "chord", w, positive=True),
-                        ref_axis=number(a, "ref_axis", w, default=0.5),
-                        cl_alpha=number(a, "cl_alpha", w, default=2 * np.pi),
-                        cl0=number(a, "cl0", w, default=0.0),
-                        cd0=number(a, "cd0", w, default=0.0), cm0=number(a, "cm0", w, default=0.0),
-                        cl_delta=number(a, "cl_delta", w, default=0.0),
-                        cm_delta=number(a, "cm_delta", w, default=0.0),
-                        alpha_stall=_angle(a, "alpha_stall", w, default=np.inf),
-                        inflow_states=int(a.get("inflow_states", 6)),
-                        tip_loss=number(a, "tip_loss", w, default=0.0, nonnegative=True),
-                        speed_of_sound=number(a, "speed_of_sound", w, default=np.inf, positive=True))
-    mem = Member(t["name"], number(t, "length", where, positive=True), t.get("elements", 8), sec,
+    if elements is None:
+        sec = _section(t, where)
+        if "aero" in t:
+            aero = _aerofoil(section(t, "aero"), where + ".aero")
+    else:
+        if not isinstance(elements, list) or len(elements) != n_el:
+            raise InputError(f"{where}: [[member.element]]", None if elements is None else len(elements),
+                             f"one table per element ({n_el})")
+        base = {k: t[k] for k in _SECTION_KEYS if k in t}
+        sec, aeros = [], []
+        for e, te in enumerate(elements):
+            w = f"{where}.element[{e}]"
+            diag = ("EA", "GJ", "EI_flap", "EI_chord")
+            merged = {k: v for k, v in base.items()
+                      if not ("stiffness" in te and k in diag) and not (k == "stiffness" and
+                                                                       any(d in te for d in diag))}
+            merged.update({k: v for k, v in te.items() if k != "aero"})
+            sec.append(_section(merged, w))
+            if "aero" in t:
+                aeros.append(_aerofoil(dict(section(t, "aero"), **te.get("aero", {})), w + ".aero"))
+            elif "aero" in te:
+                raise InputError(f"{w}.aero", te["aero"], "a member with an [member.aero] table")
+        aero = aeros or None
+    mem = Member(t["name"], number(t, "length", where, positive=True), n_el, sec,
                  parent=t.get("parent"), parent_node=int(t.get("parent_node", -1)),
                  side=t.get("side", "right"), sweep=_angle(t, "sweep", where),
                  dihedral=_angle(t, "dihedral", where), twist=_angle(t, "twist", where),
@@ -856,6 +908,15 @@ def from_problem(data):
                                  number(t, "mass", where, nonnegative=True),
                                  np.asarray(t.get("offset", (0.0, 0.0, 0.0)), float),
                                  np.diag(J) if J.ndim == 1 else J))
+    loads = []
+    for j, t in enumerate(data.get("point_load", [])):
+        if "member" not in t:
+            raise InputError(f"point_load[{j}].member", None, "the member the load acts on")
+        loads.append(PointLoad(t["member"], int(t.get("node", -1)),
+                               np.asarray(t.get("force", (0.0, 0.0, 0.0)), float),
+                               np.asarray(t.get("moment", (0.0, 0.0, 0.0)), float),
+                               bool(t.get("follower", False)),
+                               np.asarray(t.get("offset", (0.0, 0.0, 0.0)), float)))
     st = BeamStructure(built, lumped, quadrature=int(data.get("quadrature", 2)))
     fl = section(data, "flight", required=False)
     g = fl.get("gravity", False)
@@ -873,6 +934,7 @@ def from_problem(data):
                         density=number(fl, "density", "flight", default=1.225, nonnegative=True),
                         root_angle=_angle(fl, "root_angle", "flight"), gravity=g,
                         name=data.get("name", "flexible_wing"),
-                        description=data.get("description", ""), tip_member=data.get("tip_member"))
+                        description=data.get("description", ""), tip_member=data.get("tip_member"),
+                        loads=loads)
     wing.speeds = speeds
     return wing

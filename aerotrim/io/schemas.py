@@ -18,8 +18,8 @@ import importlib
 import numpy as np
 
 from ..errors import InputError, warn_input
-from .tables import (ANY, ARRAY, ARRAY_INF, BOOL_OR_NUMBER, INTEGER, NUMBER, NUMBER_INF, STRING,
-                     STRINGS, Free, check_table, join)
+from .tables import (ANY, ARRAY, ARRAY_INF, BOOL_OR_NUMBER, BOOLEAN, INTEGER, NUMBER, NUMBER_INF,
+                     STRING, STRINGS, Free, check_table, join)
 
 __all__ = ["SCHEMAS", "validate_problem", "schema_for", "CONDITION_FIELDS"]
 
@@ -57,14 +57,18 @@ CLAMPED_WING = dict(
     point_mass=[{k: NUMBER for k in ("y", "mass", "offset", "inertia")}])
 
 _MEMBER_AERO = dict({k: NUMBER for k in ("chord", "ref_axis", "cl_alpha", "cl0", "cd0", "cm0",
-                                          "cl_delta", "cm_delta", "tip_loss")},
+                                          "cl_delta", "cm_delta", "tip_loss", "cm_alpha")},
                     alpha_stall=NUMBER_INF, alpha_stall_deg=NUMBER_INF, inflow_states=INTEGER,
-                    speed_of_sound=NUMBER_INF)
-_MEMBER = dict({k: NUMBER for k in ("length", "EA", "GJ", "EI_flap", "EI_chord", "mass", "inertia",
-                                     "inertia_flap", "inertia_chord", "damping_ratio", "sweep",
-                                     "sweep_deg", "dihedral", "dihedral_deg", "twist", "twist_deg")},
-               name=STRING, elements=INTEGER, stiffness=ARRAY, cg=ARRAY, parent=STRING,
-               parent_node=INTEGER, side=STRING, initial_strain=ARRAY, aero=_MEMBER_AERO)
+                    speed_of_sound=NUMBER_INF, force_direction=STRING)
+_SECTION_TABLE = dict({k: NUMBER for k in ("EA", "GJ", "EI_flap", "EI_chord", "mass", "inertia",
+                                            "inertia_flap", "inertia_chord", "damping_ratio")},
+                      stiffness=ARRAY, cg=ARRAY)
+#: [[member.element]]: one table per element overriding the member's section and aero keys
+_ELEMENT = dict(_SECTION_TABLE, aero={k: v for k, v in _MEMBER_AERO.items() if k != "inflow_states"})
+_MEMBER = dict(_SECTION_TABLE, **{k: NUMBER for k in ("length", "sweep", "sweep_deg", "dihedral",
+                                                       "dihedral_deg", "twist", "twist_deg")},
+               name=STRING, elements=INTEGER, parent=STRING, parent_node=INTEGER, side=STRING,
+               initial_strain=ARRAY, aero=_MEMBER_AERO, element=[_ELEMENT])
 FLEXIBLE_WING = dict(
     _COMMON, speeds=ARRAY, elements=INTEGER, inflow_states=INTEGER, quadrature=INTEGER,
     tip_member=STRING,
@@ -72,7 +76,9 @@ FLEXIBLE_WING = dict(
             "gravity": BOOL_OR_NUMBER},
     member=[_MEMBER],
     lumped_mass=[{"member": STRING, "node": INTEGER, "mass": NUMBER, "offset": ARRAY,
-                  "inertia": ARRAY}])
+                  "inertia": ARRAY}],
+    point_load=[{"member": STRING, "node": INTEGER, "force": ARRAY, "moment": ARRAY,
+                 "offset": ARRAY, "follower": BOOLEAN}])
 
 #: the fields of each trim condition usable in a manoeuvre's [start] / [end]
 CONDITION_FIELDS = {
