@@ -64,45 +64,42 @@ def step_function(model, dt):
 
 
 def simulate(model, t_final, dt, x0, u=None, p=None, outputs=True):
-    """Integrate an implicit model from ``x0`` over ``[0, t_final]`` with the mid-point rule.
+    """Integrate an implicit model from ``x0`` over ``[0, t_final]`` with the mid-point rule:
+    :func:`aerotrim.simulate` with ``method="midpoint"`` (kept with its first signature).
 
     Parameters
     ----------
     model : aerotrim.Model
         E.g. a :class:`FlexibleWing` (strains, strain rates, inflow).
     t_final, dt : float
-        Final time and step (s).
+        Final time and step (s); one output sample per step.
     x0 : array (nx,)
         Initial state (e.g. ``eq.x`` of an equilibrium plus a perturbation).
     u : array or callable ``u(t)`` or None
-        Controls (flaps, rad); default zeros.
+        Controls (flaps, rad); default zeros. A callable is a law of time for
+        :func:`aerotrim.simulate` (held over each step when it only takes numbers).
     p : array or None
         Parameters (default: the model's values).
+    outputs : bool
+        Kept for compatibility; the outputs are always evaluated.
 
     Returns
     -------
     Simulation
+        ``t``, ``x``, ``y`` (and the :class:`aerotrim.simulate.SimulationResult` as ``result``).
     """
+    from ..simulate import simulate as _simulate
     if not (t_final > 0 and dt > 0):
         raise InputError("t_final, dt", (t_final, dt), "positive times (s)")
     n = int(round(t_final / dt))
-    p = model.parameter_values if p is None else np.asarray(p, float)
-    ufun = u if callable(u) else (lambda t, u=np.zeros(model.nu) if u is None else np.asarray(u, float): u)
-    step = step_function(model, float(dt))
-    x = np.empty((n + 1, model.nx))
-    x[0] = np.asarray(x0, float)
-    for i in range(n):
-        uk = ufun((i + 0.5) * dt)
-        xn = np.asarray(step(x[i], np.concatenate([x[i], uk, p]))).ravel()
-        if not np.all(np.isfinite(xn)) or not step.stats().get("success", True):
-            res = np.asarray(model.residual((xn - x[i]) / dt, 0.5 * (xn + x[i]), uk, p)).ravel()
-            raise SolveError("implicit mid-point step", "Newton not converged",
-                             [f"at t = {i * dt:.4g} s, largest residual {np.abs(res).max():.3e}"])
-        x[i + 1] = xn
-    t = dt * np.arange(n + 1)
-    if outputs and model.ny:
-        y = np.array([np.asarray(model.outputs_implicit(np.zeros(model.nx), xi, ufun(ti), p)).ravel()
-                      for ti, xi in zip(t, x)])
+    params = None if p is None else dict(zip(model.parameter_names, np.asarray(p, float)))
+    if callable(u):
+        controls = (lambda t, x, f=u: f(t))
     else:
-        y = np.zeros((n + 1, 0))
-    return Simulation(model, t, x, y)
+        u0 = np.zeros(model.nu) if u is None else np.asarray(u, float)
+        controls = dict(zip(model.control_names, u0)) if model.nu else None
+    res = _simulate(model, np.asarray(x0, float), n * dt, controls=controls, parameters=params,
+                    points=n + 1, method="midpoint", dt=dt)
+    sim = Simulation(model, res.t, res.x, res.y if outputs else np.zeros((n + 1, 0)))
+    sim.result = res
+    return sim
