@@ -179,7 +179,8 @@ class Context:
         base = self.model(self._field_overrides({}))
         self.ways = classify_inputs(spec, base, self.data, names)
         self.build_time = time.perf_counter() - t0
-        self.shipped = 0
+        self.shipped = 0          # Functions deserialised into this worker's model
+        self.blobs = None         # this process's serialised Functions (ship_functions)
 
     def _field_overrides(self, field_values):
         """Top-level ``load`` overrides for the study's and a case's problem-file fields."""
@@ -267,9 +268,12 @@ def ship_functions(spec_json):
     """
     import casadi as ca
     ctx, _ = context_for(spec_json)
+    if ctx.blobs is not None:                 # serialised once per study and process
+        return ctx.blobs or None
     model = ctx.model(ctx._field_overrides({}))
     cache = getattr(model, "_cache", None)
     if not isinstance(cache, dict):
+        ctx.blobs = {}
         return None
     pipe = ctx.spec["pipeline"]
     if "trim" in pipe or "linearize" in pipe:
@@ -281,8 +285,8 @@ def ship_functions(spec_json):
     if "linearize" in pipe:
         from ..linearize import jacobians
         jacobians(model)
-    blobs = {k: f.serialize() for k, f in cache.items() if isinstance(f, ca.Function)}
-    return blobs or None
+    ctx.blobs = {k: f.serialize() for k, f in cache.items() if isinstance(f, ca.Function)}
+    return ctx.blobs or None
 
 
 def _install_functions(ctx, functions):
