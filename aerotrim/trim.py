@@ -563,6 +563,7 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
         At the first condition that cannot be trimmed (the message names it).
     """
     out, hist = [], []              # (structure, theta, free unknowns) of the last two trims
+    hooked = getattr(model, "solve_trim", None) is not None    # the model solves its own trims
     for cond in conditions:
         tp = TrimProblem(model, cond, parameters)
         for k, v in (fix or {}).items():
@@ -572,8 +573,8 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
         for k, v in (constraints or {}).items():
             tp.subject_to(k, v)
         op = None
-        comp = tp._structure()
-        theta = tp._theta(comp)
+        comp = None if hooked else tp._structure()
+        theta = None if hooked else tp._theta(comp)
         if hist and method != "ipopt" and hist[-1][0] is comp and comp.square:
             zf0 = hist[-1][2]
             if predictor and len(hist) == 2 and hist[0][0] is comp:
@@ -590,9 +591,10 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
             elif guess:
                 tp.guess(**guess)
             op = tp.solve(tol=tol, options=options, method=method)
-        zf = np.concatenate([op.xdot, op.x, op.u,
-                             op.p[[model.parameter_index(n) for n in op.free_parameters]]])
-        hist = (hist + [(comp, theta, zf[comp.free_idx])])[-2:]
+        if not hooked:
+            zf = np.concatenate([op.xdot, op.x, op.u,
+                                 op.p[[model.parameter_index(n) for n in op.free_parameters]]])
+            hist = (hist + [(comp, theta, zf[comp.free_idx])])[-2:]
         out.append(op)
     return out
 

@@ -223,3 +223,17 @@ def test_unhashable_user_equation_objects_are_cached_by_identity(navion):
         tp = at.TrimProblem(navion, at.LevelFlight(speed=50.0)).free("airspeed")
         op = tp.subject_to("throttle_set", expr=Throttle(value)).guess(u=50.0).solve()
         assert op["throttle"] == pytest.approx(value, abs=1e-12)
+
+
+def test_sweep_leaves_a_model_with_its_own_trim_solver_to_it():
+    m = at.load("navion")
+    calls = []
+
+    def solve_trim(tp, tol, method):         # the hook TrimProblem.solve offers models
+        calls.append(tp.condition.speed)
+        return None                          # decline: the ordinary solve runs
+
+    m.solve_trim = solve_trim
+    ops = trim_sweep(m, [at.LevelFlight(speed=v) for v in (50.0, 51.0, 52.0)])
+    assert calls == [50.0, 51.0, 52.0]
+    assert all(op.max_residual < 1e-10 for op in ops)
