@@ -129,6 +129,10 @@ def test_sequential_run_store_and_summary(tmp_path):
     res.plot("short_period_omega_n", "speed", by="altitude", contour=True,
              path=tmp_path / "c.png")
     assert (tmp_path / "c.png").is_file()
+    res.locus("phugoid", by="speed", path=tmp_path / "l.png")
+    assert (tmp_path / "l.png").stat().st_size > 1000
+    with pytest.raises(InputError, match="a mode of the study"):
+        res.locus("phugoyd")
 
 
 def test_store_of_another_study_is_refused(tmp_path):

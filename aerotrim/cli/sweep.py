@@ -61,7 +61,8 @@ def register(subparsers):
     p.add_argument("--retry-failed", action="store_true",
                    help="compute the failed cases again (finished ones are still skipped)")
     p.add_argument("--plot", action="store_true",
-                   help="write the study's [[plot]] figures into OUT (NAME_Y_vs_X.png)")
+                   help="write the study's [[plot]] figures into OUT (NAME_Y_vs_X.png, "
+                        "NAME_MODE_locus.png)")
     p.add_argument("--csv", default=None, metavar="FILE",
                    help="also write the results as CSV (one line per case)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
@@ -76,6 +77,8 @@ def _plot_name(sweep, pl):
     if "file" in pl:
         return pl["file"]
     by = f"_by_{pl['by']}" if pl.get("by") else ""
+    if "locus" in pl:
+        return f"{sweep.name}_{pl['locus'].replace(' ', '_')}_locus{by}.png"
     return f"{sweep.name}_{pl['y']}_vs_{pl['x']}{by}.png"
 
 
@@ -104,8 +107,11 @@ def sweep_command(args):
     written = []
     for pl, name in zip(plots, files):
         path = out / name
-        res.plot(pl["y"], pl["x"], by=pl.get("by"), contour=bool(pl.get("contour", False)),
-                 path=path)
+        if "locus" in pl:
+            res.locus(pl["locus"], by=pl.get("by"), path=path)
+        else:
+            res.plot(pl["y"], pl["x"], by=pl.get("by"), contour=bool(pl.get("contour", False)),
+                     path=path)
         written.append(str(path))
     if csv is not None:
         with atomic_path(csv) as tmp:

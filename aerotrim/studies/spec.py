@@ -33,7 +33,8 @@ fields, ``fix``, ``free``, ``constraints``, ``tol``, ``method``), ``[modes]`` (`
 (``speed``, ``root_angle``, ``gravity``, ``density``, tip loads, ``steps``, ``tol``), ``[rfa]``
 (``method`` ms / roger, ``lags``, ``weighting``, ``constraints``, ``optimise_roots``, ``k``),
 ``[ase_flutter]`` (``speeds``, ``density``, ``require``), ``[manoeuvre]`` (``intervals``), and
-``[[plot]]`` (``y``, ``x``, optional ``by``, ``contour``, ``file``).
+``[[plot]]`` (``y``, ``x``, optional ``by``, ``contour``, ``file``; or ``locus`` = a mode name
+with an optional ``by``: its eigenvalue over the cases in the complex plane).
 
 Every table and key is known (:data:`SCHEMA`); an unknown one is an error naming the file, the
 table and the key with the closest valid name (:func:`aerotrim.io.check_table`).
@@ -113,7 +114,8 @@ SCHEMA = {
             "optimise_roots": BOOL_OR_NUMBER, "k": ARRAY},
     "ase_flutter": {"speeds": ARRAY, "density": NUMBER, "require": BOOL_OR_NUMBER},
     "manoeuvre": {"intervals": INTEGER},
-    "plot": [{"y": STRING, "x": STRING, "by": STRING, "file": STRING, "contour": BOOL_OR_NUMBER}],
+    "plot": [{"y": STRING, "x": STRING, "by": STRING, "file": STRING, "contour": BOOL_OR_NUMBER,
+              "locus": STRING}],
 }
 
 #: keys whose change does not change what a case computes (a store may be resumed across them)
@@ -234,8 +236,15 @@ def study_from_dict(data):
         if name not in names:
             raise UnknownNameError(f"{file}: [inputs]", name, names, "input (of [grid] / [[case]])")
     for i, pl in enumerate(spec.get("plot", [])):
+        if "locus" in pl:
+            if "y" in pl or "x" in pl:
+                raise InputError(f"{file}: [[plot]] {i}", sorted(pl),
+                                 "either locus (a mode) with an optional by, or y and x")
+            if "modes" not in spec["pipeline"]:
+                raise InputError(f"{file}: [[plot]] {i}.locus", pl["locus"],
+                                 "a study whose pipeline has 'modes'")
         for key in ("y", "x"):
-            if key not in pl:
+            if key not in pl and "locus" not in pl:
                 raise InputError(f"{file}: [[plot]] {i}.{key}", None, "a result or input name")
         for key in ("x", "by"):
             if key in pl and pl[key] not in names:

@@ -506,11 +506,57 @@ class StudyResults:
         fig.tight_layout()
         if path is not None:
             from ..io.output import atomic_path
+            with atomic_path(path) as tmp:
+                fig.savefig(tmp)
+            plt.close(fig)
+        return fig
+
+    def locus(self, mode, by=None, path=None):
+        """Root locus of a flight mode over the cases: its eigenvalue (``<mode>_real``,
+        ``<mode>_imag``, 1/s and rad/s) in the complex plane, coloured by the input ``by``.
+
+        Parameters
+        ----------
+        mode : str
+            Mode name as in the mode table (``"phugoid"``, ``"short period"``).
+        by : str, optional
+            Input that colours the points (default the first input).
+        path : str or Path, optional
+            Write the figure there; returns the matplotlib Figure.
+        """
+        import matplotlib
+        if path is not None and matplotlib.get_backend().lower() not in ("agg", "pdf", "svg"):
             try:
-                with atomic_path(path) as tmp:
-                    fig.savefig(tmp)
-            except TypeError:
-                fig.savefig(path)
+                matplotlib.use("Agg")
+            except Exception:  # pragma: no cover
+                pass
+        import matplotlib.pyplot as plt
+        from .pipeline import _key
+        base = _key(mode)
+        by = by or (self.inputs[0] if self.inputs else None)
+        if by not in self.inputs:
+            raise InputError("locus by", by, f"one of the study inputs {self.inputs}")
+        if f"{base}_real" not in self.result_names:
+            modes = sorted({k[:-5] for k in self.result_names if k.endswith("_real")})
+            raise InputError("locus mode", mode, f"a mode of the study ({', '.join(modes)})")
+        rows = [r for r in self.ok if isinstance(r["outputs"].get(f"{base}_real"), float)]
+        re = np.array([r["outputs"][f"{base}_real"] for r in rows])
+        im = np.array([r["outputs"][f"{base}_imag"] for r in rows])
+        c = np.array([r["inputs"][by] for r in rows], float)
+        fig, ax = plt.subplots(figsize=(6.4, 4.4))
+        sc = ax.scatter(np.concatenate([re, re]), np.concatenate([im, -im]),
+                        c=np.concatenate([c, c]), s=14, cmap="viridis")
+        fig.colorbar(sc, ax=ax, label=_label(by, self.sweep.spec))
+        ax.axvline(0.0, color="k", lw=0.6)
+        ax.set_xlabel("real part (1/s)")
+        ax.set_ylabel("imaginary part (rad/s)")
+        ax.set_title(f"{self.sweep.name}: {mode} root locus over {by}")
+        ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        if path is not None:
+            from ..io.output import atomic_path
+            with atomic_path(path) as tmp:
+                fig.savefig(tmp)
             plt.close(fig)
         return fig
 
