@@ -9,7 +9,8 @@
     res.plot("alpha", x="speed", by="altitude", path="alpha.png")
 
 Rerunning the same study on the same store skips the finished cases (failed ones too, unless
-``retry_failed``); Ctrl-C or a killed worker loses no committed case.
+``retry_failed``); Ctrl-C or a killed worker loses no committed case. In a script, run with workers
+under ``if __name__ == "__main__":``: pool and Dask worker processes import the script.
 """
 
 from __future__ import annotations
