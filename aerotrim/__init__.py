@@ -23,7 +23,7 @@ from .problems import list_problems, load
 # eager: these functions share their module's name (aerotrim.trim.trim), so they must be bound
 # after the sub-module import
 from .conditions import Climb, Equilibrium, LevelFlight, PullUp, Turn
-from .trim import TrimProblem, TrimResult, trim
+from .trim import TrimProblem, TrimResult, trim, trim_sweep
 from .linearize import Linearization, linearize
 from .simulate import SimulationResult, simulate, state_feedback
 
@@ -75,6 +75,6 @@ def __dir__():
 
 
 __all__ = ["Model", "Signal", "load", "list_problems", "AerotrimError", "InputError",
-           "SolveError", "TrimError", "trim", "TrimProblem", "TrimResult", "Equilibrium",
+           "SolveError", "TrimError", "trim", "trim_sweep", "TrimProblem", "TrimResult", "Equilibrium",
            "LevelFlight", "Climb", "Turn", "PullUp", "linearize", "Linearization", "simulate",
            "SimulationResult", "state_feedback", *sorted(_LAZY)]
