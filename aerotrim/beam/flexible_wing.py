@@ -577,9 +577,14 @@ class FlexibleWing(Model):
         generic path solves it) and raises :class:`SolveError` when Newton fails.
         """
         from ..conditions import Equilibrium as Static
+        names = self._cache.get("state_names")
+        if names is None:
+            names = self._cache["state_names"] = (self.state_names,
+                                                  {f"der_{n}" for n in self.state_names})
+        names, ders = names
         if type(problem.condition) is not Static or problem._free_params or problem._user \
-                or set(problem._equations) != {f"der_{n}" for n in self.state_names} \
-                or any(n in problem._fixed for n in self.state_names):
+                or len(problem._equations) != len(ders) or not ders.issuperset(problem._equations) \
+                or any(n in problem._fixed for n in names):
             return None
         import time
         t0 = time.perf_counter()
@@ -598,12 +603,16 @@ class FlexibleWing(Model):
             guess = problem._warm[1][:n]
         x0 = self.structure.initial_strain if guess is None else np.asarray(guess, float)
         T = f["tangent"]
+        last = [None, None]                 # the last residual Newton evaluated, and where
         if method == "ipopt":
             from .statics import _ipopt
             eps, it = _ipopt(lambda x, _: f["r"](x, u, p), None, np.asarray(x0, float), tol)
             ns, solver = 1, "ipopt"
         else:
-            fun = lambda x, q: T.residual(x, u, q)
+            def fun(x, q):
+                last[0], last[1] = T.residual(x, u, q), np.array(x, float)
+                return last[0]
+
             jac = lambda x, q: T.jacobian(x, u, q)
             kw = dict(tol=tol, what=f"static aeroelastic residual of {self.name}", names=T.names)
             steps = int(opts.get("steps", 1))
@@ -623,11 +632,13 @@ class FlexibleWing(Model):
         x = np.zeros(self.nx)
         x[:n] = eps
         h = T.chain.h(eps, self._par(p, "root_angle"))
-        r = np.asarray(T.residual(eps, u, p), float).ravel()
-        res = {f"eq_{nm}": 0.0 for nm in self.state_names}
+        if method == "ipopt" or last[1] is None or not np.array_equal(last[1], eps):
+            last = [T.residual(eps, u, p)]
+        r = np.asarray(last[0], float).ravel()
+        res = {f"eq_{nm}": 0.0 for nm in names}
         for i in range(n):
-            res[f"eq_{self.state_names[n + i]}"] = float(r[i])
-        res.update({f"der_{nm}": 0.0 for nm in self.state_names})
+            res[f"eq_{names[n + i]}"] = float(r[i])
+        res.update(dict.fromkeys(ders, 0.0))
         return Equilibrium(self, problem.condition, x, u, p, np.zeros(self.nx), res,
                            "Solve_Succeeded", it, time.perf_counter() - t0, [], solver,
                            eps=eps, h=h, steps=ns)
