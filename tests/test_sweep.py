@@ -250,7 +250,7 @@ def test_cli_sweep_json_plot_and_bad_input(tmp_path):
 
 def test_ctrl_c_exits_130_with_one_line_and_the_rerun_finishes(tmp_path):
     spec = tmp_path / "long.toml"
-    speeds = ", ".join(f"{40.0 + i:.1f}" for i in range(30))
+    speeds = ", ".join(f"{40.0 + 0.4 * i:.1f}" for i in range(100))     # 200 cases
     spec.write_text('kind = "study"\nname = "long"\nproblem = "navion"\n'
                     'pipeline = ["trim", "linearize"]\nbatch = 2\n'
                     f'[grid]\nspeed = [{speeds}]\naltitude = [0.0, 3000.0]\n'
@@ -283,14 +283,14 @@ def test_ctrl_c_exits_130_with_one_line_and_the_rerun_finishes(tmp_path):
     assert err.strip().splitlines() == ["aerotrim: interrupted (Ctrl-C)"]
     with Store(store) as st:
         kept = st.count()
-    assert 4 <= kept < 60
+    assert 4 <= kept < 200
     p2 = subprocess.run(cmd + ["--json"], capture_output=True, text=True, timeout=300)
     assert p2.returncode == 0, p2.stderr
     d = json.loads(p2.stdout)
-    assert d["ok"] == 60 and d["skipped"] == kept and d["ran"] == 60 - kept
+    assert d["ok"] == 200 and d["skipped"] == kept and d["ran"] == 200 - kept
     with Store(store) as st:
         every = st.rows(latest=False)
-    assert len(every) == 60 and len({r["case_id"] for r in every}) == 60
+    assert len(every) == 200 and len({r["case_id"] for r in every}) == 200
 
 
 def test_patil_sigma_builtin_at_sigma_one_matches_patil(tmp_path):
