@@ -15,6 +15,12 @@ Main entry points::
     sim = at.beam.simulate(wing, 2.0, 0.01, eq.x, p=eq.p)  # implicit mid-point time history
     lin = at.linearize(wing, eq)                          # the generic Model linearisation
 
+The strip aerodynamics are one concept with the linear strip GAFs: section data and corrections in
+:mod:`aerotrim.aero.sections` (``Aerofoil`` is re-exported here), the strips in
+:mod:`aerotrim.aero.strip_nonlinear`, their coupling to the beam in :mod:`aerotrim.aeroelastic.strips`;
+``wing.equilibrium(...)`` is ``aerotrim.trim(wing, aerotrim.Equilibrium(), ...)`` with the beam's
+Newton, ``beam.simulate`` is ``aerotrim.simulate(..., method="midpoint")``.
+
 Structures alone: ``BeamStructure([Member(...)], [LumpedMass(...)])``, ``solve_static`` (dead or
 follower ``PointLoad`` s, gravity), ``structural_modes``.
 """
