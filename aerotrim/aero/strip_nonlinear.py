@@ -54,7 +54,8 @@ def moment_hforce(M, h):
     return ca.vertcat(ca.SX.zeros(3), *[0.5 * ca.cross(M, H[:, i]) for i in (1, 2, 3)])
 
 
-def strip_load_expressions(aero, side, h, hd, hdd, lam, lamd, v_air, v_air_dot, rho, delta, d_tip):
+def strip_load_expressions(aero, side, h, hd, hdd, lam, lamd, v_air, v_air_dot, rho, delta, d_tip,
+                           gust=None):
     """SX expressions ``(F_h, inflow)`` of one strip (see the module docstring).
 
     ``h, hd, hdd`` (12,): the point's 12-vector and its first and second time derivatives;
@@ -62,6 +63,15 @@ def strip_load_expressions(aero, side, h, hd, hdd, lam, lamd, v_air, v_air_dot, 
     velocity at the strip (m/s) and its rate (m/s^2), in the frame of ``h``; ``rho`` (kg/m^3);
     ``delta`` flap (rad, trailing edge down); ``d_tip`` distance from the tip of the lifting surface
     (m). ``F_h`` is the generalised force per unit span (12,), ``inflow`` the Peters residual (N,).
+
+    ``gust`` (3,), optional: the gust part of ``v_air`` whose rate is NOT in ``v_air_dot`` (a gust
+    field sampled in time gives its value, not its rate). Its normal component ``q = n . gust``
+    then enters the inflow exactly, without its rate, through the shifted inflow states
+    ``mu = lambda - A^-1 c q``: ``A mu' + (y'/b) mu + (y'/b) A^-1 c q = c (w34' - n' . gust)``
+    (``w34'`` with ``gust`` held, so ``w34' - n' . gust + q'`` is the whole rate), ``lambda_0 =
+    b^T (mu + A^-1 c q) / 2``; ``lam`` are then the ``mu`` (equal to ``lambda`` without gust). The
+    gust carries no apparent-mass load (a gust frozen in the air, as in Kussner's and Sears'
+    problems); with ``inflow_states = 0`` it enters the circulatory lift at once.
     """
     n = aero.inflow_states
     b, d = aero.semichord, aero.midchord_ahead
@@ -79,7 +89,15 @@ def strip_load_expressions(aero, side, h, hd, hdd, lam, lamd, v_air, v_air_dot, 
     wmc_dot = ca.jtimes(wmc, xi, xid)
     add = ca.jtimes(ad, xi, xid)
 
-    if n:
+    if n and gust is not None:
+        from .peters import peters_matrices
+        A, bv, cv = peters_matrices(n)
+        q = ca.dot(s * wz, gust)
+        shift = ca.DM(np.linalg.solve(A, cv)) * q
+        w_rate = w34_dot - ca.dot(s * hd[9:12], gust)
+        res = ca.mtimes(ca.DM(A), lamd) + (yd / b) * (lam + shift) - ca.DM(cv) * w_rate
+        lam0 = 0.5 * ca.dot(ca.DM(bv), lam + shift)
+    elif n:
         res, lam0 = inflow_residual(lam, lamd, w34_dot, yd, b)
     else:
         res, lam0 = ca.SX(0, 1), 0.0
@@ -101,6 +119,7 @@ def strip_load_expressions(aero, side, h, hd, hdd, lam, lamd, v_air, v_air_dot, 
     F_c = rho * b * yd ** 2 * cl * lift_dir
     if aero.cd0:
         F_c = F_c + rho * b * U2 * aero.cd0 * drag_dir
+    # (a ``gust`` adds no apparent mass: its rate is not in ``v_air_dot``, a frozen gust)
     F_nc = np.pi * rho * b ** 2 * wmc_dot * nrm
     m_pure = -np.pi * rho * b ** 2 * (b ** 2 / 8.0 * add + yd * 0.5 * b * ad) \
         + 2.0 * rho * b ** 2 * yd ** 2 * cm

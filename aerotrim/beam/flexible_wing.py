@@ -195,10 +195,17 @@ class FlexibleWing(Model):
         Member whose last node is "the tip" (default: the last member).
     loads : sequence of PointLoad
         Concentrated dead (body frame) or follower (local frame) loads acting in every analysis.
+    gusts : bool
+        Add the wind at every strip as disturbances ``wind_<member>_e<k>_<north|east|down>`` (m/s,
+        tunnel axes = body axes: north along the flight direction +x_B, down +z_B; an upward gust is
+        a negative ``down``), sampled by :func:`aerotrim.simulate` at the strip positions (outputs
+        ``pos_<member>_e<k>_<x|y|z>``, m, :attr:`wind_points`). The air velocity at a strip is then
+        ``(-V, 0, 0) + wind`` (:mod:`aerotrim.aero.strip_nonlinear`, gust form of the inflow: no
+        gust rate needed, no apparent mass from the gust). Off by default (no disturbances).
     """
 
     def __init__(self, structure, aero=None, speed=10.0, density=1.225, root_angle=0.0, gravity=0.0,
-                 name="flexible_wing", description="", tip_member=None, loads=()):
+                 name="flexible_wing", description="", tip_member=None, loads=(), gusts=False):
         super().__init__(name, description)
         self.structure = st = structure
         self.loads = list(loads)
@@ -252,8 +259,21 @@ class FlexibleWing(Model):
 
         H = st.kinematics(eps, alpha)
         Hd, Hdd = st.rates(H, eps, epsd, epsdd)
+        self.gusts = bool(gusts)
+        wind = None
+        if self.gusts:
+            from ..wind.fields import WindPoint
+            wind = []
+            for sp in self.strips.strips:
+                tag = f"{sp.member}_e{sp.element}"
+                dn = tuple(f"wind_{tag}_{a}" for a in ("north", "east", "down"))
+                wind.append(ca.vertcat(*[self.disturbance(d, unit="m/s",
+                                                          description="wind at the strip") for d in dn]))
+                pos = tuple(f"pos_{tag}_{a}" for a in "xyz")
+                self.wind_points.append(WindPoint(tag, dn, pos))
         F, inflow = self._external(H, Hd, Hdd, lam, lamd, V, rho, g, tip_force=self._tip_force,
-                                   tip_follower=self._tip_follower, tip_moment=self._tip_moment)
+                                   tip_follower=self._tip_follower, tip_moment=self._tip_moment,
+                                   wind=wind)
         r = st.residual(eps, epsd, epsdd, F, H=H, Hdd=Hdd)
         for i in range(n):
             self.set_der(eps[i], epsd[i])
@@ -273,6 +293,11 @@ class FlexibleWing(Model):
             / st.members[0].element_length
         for i, nm in enumerate(("root_axial", "root_torsion", "root_flap_moment", "root_chord_moment")):
             self.output(nm, root[i], unit="N" if i == 0 else "N m", description="root element resultant")
+        if self.gusts:
+            for sp in self.strips.strips:
+                for i, a in enumerate("xyz"):
+                    self.output(f"pos_{sp.member}_e{sp.element}_{a}", H[12 * sp.point + i], unit="m",
+                                description="strip position (body axes)")
         self._cache_static = None
         self._cache_lin = None
         #: default flutter sweep ``(start, stop, count)`` in m/s (problem file ``speeds``)
@@ -302,7 +327,7 @@ class FlexibleWing(Model):
 
     # ------------------------------------------------------------------ loads
     def _external(self, H, Hd, Hdd, lam, lamd, V, rho, g, u=None, tip_force=0.0, tip_follower=0.0,
-                  tip_moment=0.0, strips=True):
+                  tip_moment=0.0, strips=True, wind=None):
         st = self.structure
         F = st.gravity_hforce(ca.vertcat(0, 0, g)) if g is not None else ca.SX.zeros(12 * st.n_points)
         k = st.node_index(self.tip_member, -1)
@@ -317,15 +342,38 @@ class FlexibleWing(Model):
         blocks = [F[12 * k:12 * k + 12] for k in range(st.n_points)]
         inflow = []
         names = list(self.aero)
-        for sp in (self.strips.strips if strips else ()):
+        for j, sp in enumerate(self.strips.strips if strips else ()):
             k, sl = sp.point, sp.inflow
             delta = self._flap[sp.member] if u is None else u[names.index(sp.member)]
             sl_h = slice(12 * k, 12 * k + 12)
-            Fh, res = self._strip_funs[sp.group](H[sl_h], Hd[sl_h], Hdd[sl_h], lam[sl], lamd[sl],
-                                                 V, rho, delta, sp.d_tip)
+            if wind is None:
+                Fh, res = self._strip_funs[sp.group](H[sl_h], Hd[sl_h], Hdd[sl_h], lam[sl], lamd[sl],
+                                                     V, rho, delta, sp.d_tip)
+            else:
+                Fh, res = self._gust_fun(sp.group)(H[sl_h], Hd[sl_h], Hdd[sl_h], lam[sl], lamd[sl],
+                                                   ca.vertcat(-V, 0, 0) + wind[j], wind[j], rho,
+                                                   delta, sp.d_tip)
             blocks[k] = blocks[k] + sp.weight * Fh
             inflow.append(res)
         return ca.vertcat(*blocks), inflow
+
+    def _gust_fun(self, key):
+        """Strip Function ``(h, h', h'', mu, mu', v_air, gust, rho, delta, d_tip)`` of a group in the
+        gust form (:func:`aerotrim.aero.strip_nonlinear.strip_load_expressions`, ``gust``)."""
+        funs = self.__dict__.setdefault("_gust_funs", {})
+        if key not in funs:
+            from ..aero.strip_nonlinear import strip_load_expressions
+            a, side = self.strips.groups[key]
+            n = a.inflow_states
+            h, hd, hdd = (ca.SX.sym(k, 12) for k in ("h", "h_dot", "h_ddot"))
+            lam, lamd = ca.SX.sym("mu", n), ca.SX.sym("mu_dot", n)
+            va, gust = ca.SX.sym("v_air", 3), ca.SX.sym("gust", 3)
+            rho, delta, dtip = (ca.SX.sym(k) for k in ("rho", "delta", "d_tip"))
+            F, r = strip_load_expressions(a, side, h, hd, hdd, lam, lamd, va, ca.SX.zeros(3), rho,
+                                          delta, dtip, gust=gust)
+            funs[key] = ca.Function("gust_strip", [h, hd, hdd, lam, lamd, va, gust, rho, delta, dtip],
+                                    [F, r])
+        return funs[key]
 
     def tip_twist(self, eps):
         """Elastic twist (rad, nose up) at the tip: sum of ``(kappa_x - kappa_x0) L_e`` along the
