@@ -74,3 +74,26 @@ def test_non_uniform_gust_on_the_right_wing(helios, trims):
     assert sim["altitude"][-1] > 2.0
     norm = sim["q0"] ** 2 + sim["q1"] ** 2 + sim["q2"] ** 2 + sim["q3"] ** 2
     assert np.max(np.abs(norm - 1.0)) < 1e-9
+
+
+def test_small_gust_nonlinear_equals_linearised(helios, trims):
+    """Seed 001 / issue 11: with a 0.01 m/s gust (uniform vertical 1-cosine, 1 s) the nonlinear
+    response at 227 kg equals the exact linearisation's (scipy lsim of A, Bw, C, Dw) within 1 % of
+    its peak, for the angle of attack, pitch angle, tip deflection and load factor."""
+    import casadi as ca
+    from scipy.signal import StateSpace, lsim
+    op = trims[-1]
+    amp, tg = 0.01, 1.0
+    gust = lambda t: ca.if_else(t < tg, -0.5 * amp * (1 - ca.cos(2 * np.pi * t / tg)), 0.0)
+    sim = at.simulate(helios, op, 3.0, points=151, method="midpoint", dt=0.01,
+                      disturbances={"wind_down": gust})
+    lin = at.linearize(helios, op)
+    t = sim.t
+    w = np.where(t < tg, -0.5 * amp * (1 - np.cos(2 * np.pi * t / tg)), 0.0)
+    j = lin.disturbance_names.index("wind_down")
+    _, y, _ = lsim(StateSpace(lin.A, lin.Bw[:, [j]], lin.C, lin.Dw[:, [j]]), w, t)
+    for name in ("alpha", "theta", "tip_deflection", "load_factor"):
+        d_nl = sim[name] - op.outputs[name]
+        d_lin = y[:, lin.output_names.index(name)]
+        assert np.abs(d_nl).max() > 0
+        assert np.abs(d_nl - d_lin).max() < 0.01 * np.abs(d_nl).max(), name
