@@ -54,7 +54,8 @@ def test_zone_matrices_rebuild_the_uniform_wing(wing, dm):
 
 
 def test_sensitivities_match_central_differences(design):
-    """Flutter damping (KS), flutter speed, divergence speed, gust RMS, mass: 10 gauges, <= 1e-6."""
+    """Flutter damping (KS), flutter speed, divergence speed, gust RMS, mass, flap effectiveness:
+    10 gauges, relative error (max norm) <= 1e-6 (measured 1e-8)."""
     d = design
     z = 1 + 0.1 * np.sin(np.arange(10))
     sp = np.linspace(60.0, 115.0, 6)
@@ -64,6 +65,7 @@ def test_sensitivities_match_central_differences(design):
         "divergence_speed": lambda z, g=True: d.divergence_speed(z, gradient=g),
         "gust_rms": lambda z, g=True: d.gust_rms(z, 100.0, gradient=g),
         "mass": lambda z, g=True: d.mass(z),
+        "control_effectiveness": lambda z, g=True: d.control_effectiveness(z, 100.0, gradient=g),
     }
     for name, f in cases.items():
         v, g = f(z)

@@ -22,6 +22,7 @@ CasADi state matrices of :class:`aerotrim.ase.ASEModel` (``A(V, rho, p)``, ``p =
   turbulence at speed ``V_g``:
   ``A P + P A^T + pi B_g B_g^T = 0`` (unit noise, one-sided PSD per rad/s), ``sigma^2 = c P c^T``;
   adjoint ``A^T L + L A + c^T c = 0``, ``d sigma^2 = <2 L P, dA> + <2 pi L B_g, dB_g> + <2 c P, dc>``.
+* **control effectiveness** of the flap in root bending (static aeroelastic, exact CasADi).
 * **structural mass** (kg), linear.
 * **gain and phase margins** of the loop broken at the flap command (see :func:`margins`).
 
@@ -143,6 +144,17 @@ class ASEDesign:
         self._gK = ca.Function("gK", [z, WK], [ca.gradient(ca.dot(WK, Kz), z)])
         h = dm.fit.partitions.get("structural", list(range(dm.n_basis)))
         self.A0 = np.asarray(dm.fit.A0)[:, h]
+        # static control effectiveness of the flap in root bending (exact CasADi in z and V)
+        cc = dm.fit.partitions.get("control", [])
+        self._eff = None
+        if cc:
+            Lf = dm.load_fit
+            A0hc = ca.DM(np.asarray(dm.fit.A0)[:, cc[:1]])
+            q = 0.5 * self.density * V ** 2
+            xi = ca.solve(Kz - q * ca.DM(self.A0), q * A0hc)
+            Lc = float(np.asarray(Lf.A0)[0, cc[0]])
+            eta = 1 + (ca.DM(np.asarray(Lf.A0)[:, h]) @ xi) / Lc
+            self._eff = ca.Function("eff", [z, V], [eta, ca.gradient(eta, z)])
         self.mass_grad = np.concatenate([dm.zm.mass_per_gauge, np.zeros(len(self.gain_names))])
         self._cache = {}
         self.z0 = np.concatenate([dm.t_ref, np.zeros(len(self.gain_names))])
@@ -303,6 +315,17 @@ class ASEDesign:
         L = Lb / sc[:, None] / sc[None, :]
         g = np.array(self._ggust(z, speed, 2 * L @ P, 2 * np.pi * L @ Bg, 2 * c @ P)).ravel()
         return sig, g / (2 * sig)
+
+    # ------------------------------------------------------------------ control effectiveness
+    def control_effectiveness(self, z, speed, gradient=True):
+        """Static flap effectiveness in root bending at ``speed`` (m/s): the root bending moment
+        of a flap deflection on the flexible wing over that on the rigid wing,
+        ``1 + Q_Lh(0) xi / Q_Lc(0)`` with ``(K(z) - q A0_hh) xi = q A0_hc`` (dimensionless; 1 rigid,
+        0 at reversal), and its exact gradient (CasADi)."""
+        if self._eff is None:
+            raise InputError("control effectiveness", None, "a wing with a flap")
+        eta, g = self._eff(self._check(z), speed)
+        return float(eta), (np.array(g).ravel() if gradient else None)
 
     # ------------------------------------------------------------------ mass
     def mass(self, z):

@@ -17,14 +17,18 @@ optionally, control gains), the objective and the constraints (SI units)::
                                     # (rad/s), ks_rho, divergence_margin, gust_speed (m/s),
                                     # gust_sigma (m/s), gust_scale (m), gust_rolloff (rad/s),
                                     # root_bending_rms_max (N m),
-                                    # gain_margin_db, phase_margin_deg, margin_speed (m/s)
+                                    # gain_margin_db, phase_margin_deg, margin_speed (m/s),
+                                    # control_effectiveness_min (flap, root bending, static),
+                                    # effectiveness_speed (m/s, default V_D)
     [solver]                        # max_iter, tol, move_limit (relative per database cycle),
                                     # cycles, cycle_tol
 
 The driver (:func:`run`) follows seed 004: the fixed-basis database is built at the current design,
 Ipopt solves the design problem with exact gradients inside move limits (``|t - t_ref| <= move_limit
 t_ref``), and the database is rebuilt at the new design while the design still moves by more than
-``cycle_tol``. The final design is then analysed independently (:func:`verify`): new modes of the FE
+``cycle_tol``; when a cycle's move is inside its move limit but not below half the previous one,
+the move limit is set to half that move (so cycles alternating between two databases' optima
+contract). The final design is then analysed independently (:func:`verify`): new modes of the FE
 model and p-k flutter on the tabulated strip GAFs (open loop) or the rebuilt ASE state space (closed
 loop), divergence from the rebuilt Q(0), the gust RMS from a database rebuilt at the final design.
 """
@@ -54,7 +58,8 @@ SPEC_SCHEMA = {
                     "flutter_speeds": INTEGER, "omega_max": NUMBER, "ks_rho": NUMBER,
                     "divergence_margin": NUMBER, "gust_speed": NUMBER, "gust_sigma": NUMBER,
                     "gust_scale": NUMBER, "gust_rolloff": NUMBER, "root_bending_rms_max": NUMBER, "gain_margin_db": NUMBER,
-                    "phase_margin_deg": NUMBER, "margin_speed": NUMBER},
+                    "phase_margin_deg": NUMBER, "margin_speed": NUMBER,
+                    "control_effectiveness_min": NUMBER, "effectiveness_speed": NUMBER},
     "solver": {"max_iter": INTEGER, "tol": NUMBER, "move_limit": NUMBER, "cycles": INTEGER,
                "cycle_tol": NUMBER},
 }
@@ -97,7 +102,7 @@ def read_spec(name):
     if "dive_speed" not in c:
         raise InputError(f"{file}: [constraints].dive_speed", None, "the dive speed V_D in m/s (missing)")
     for key in ("dive_speed", "flutter_margin", "omega_max", "ks_rho", "divergence_margin",
-                "gust_speed", "gust_sigma", "gust_scale", "gust_rolloff", "root_bending_rms_max", "margin_speed"):
+                "gust_speed", "gust_sigma", "gust_scale", "gust_rolloff", "root_bending_rms_max", "margin_speed", "effectiveness_speed"):
         _positive(c, key, f"{file}: [constraints]")
     if c["flutter_speeds"] < 2:
         raise InputError(f"{file}: [constraints].flutter_speeds", c["flutter_speeds"], "an integer >= 2")
@@ -122,6 +127,8 @@ def read_spec(name):
         if not gn["lower"] <= gn["start"] <= gn["upper"]:
             raise InputError(f"{file}: [[gain]] {gn['name']}", (gn["lower"], gn["start"], gn["upper"]),
                              "lower <= start <= upper")
+    if "control_effectiveness_min" in c and "flap" not in spec:
+        raise InputError(f"{file}: [flap]", None, "a flap table (control_effectiveness_min is the flap's)")
     if spec.get("gain") and "flap" not in spec:
         raise InputError(f"{file}: [flap]", None, "a flap table (the gains drive the flap)")
     if spec["objective"] == "flutter_speed" and "gain_margin_db" in c and not spec.get("gain"):
@@ -182,6 +189,10 @@ def build(spec, reference=None, wing=None):
         bound = c["root_bending_rms_max"]
         resp.append(Response("root_bending_rms", lambda z: d.gust_rms(z, Vg), bound, "upper", bound,
                              "N m"))
+    if "control_effectiveness_min" in c:
+        Ve = c.get("effectiveness_speed", VD)
+        resp.append(Response("control_effectiveness", lambda z: d.control_effectiveness(z, Ve),
+                             c["control_effectiveness_min"], "lower", 1.0, "-"))
     if gains and ("gain_margin_db" in c or "phase_margin_deg" in c):
         from .margins import LoopMargins
         lm = LoopMargins(d, c.get("margin_speed", VD))
@@ -246,11 +257,12 @@ def run(spec, report=None, verify_final=True):
     t_build = t_solve = 0.0
     total_it, cycles, history = 0, [], []
     res = None
+    ml, prev = s["move_limit"], None
     for cycle in range(s["cycles"]):
         t0 = time.perf_counter()
         dm, d, resp, obj = build(spec, z[:nz], wing)
         t_build += time.perf_counter() - t0
-        lo, hi = _bounds(spec, nz, z[:nz], z[nz:d.n], s["move_limit"])
+        lo, hi = _bounds(spec, nz, z[:nz], z[nz:d.n], ml)
         if vr:
             VD = spec["constraints"]["dive_speed"]
             if z.size == d.n:                       # start: just below the start design's flutter
@@ -259,7 +271,7 @@ def run(spec, report=None, verify_final=True):
                 z = np.append(z, 0.98 * (v0 or 0.3 * VD))
             lo, hi = np.append(lo, 0.3 * VD), np.append(hi, 4.0 * VD)
         say(f"database cycle {cycle + 1}: basis {dm.n_basis} at the current design, "
-            f"{len(resp)} constraints, move limit {s['move_limit']:g}")
+            f"{len(resp)} constraints, move limit {ml:.3g}")
         res = solve(obj, resp, z, lo, hi, d.names, s["max_iter"], s["tol"], say,
                     "max" if spec["objective"] == "flutter_speed" else "min")
         t_solve += res["solve_time"]
@@ -270,7 +282,11 @@ def run(spec, report=None, verify_final=True):
             span = np.array([x["upper"] - x["lower"] for x in spec["gain"]])
             change = max(change, float(np.max(np.abs(res["z"][nz:d.n] - z[nz:d.n]) / span)))
         cycles.append({"cycle": cycle + 1, "status": res["status"], "iterations": res["iterations"],
-                       "objective": res["objective"], "max_relative_move": change})
+                       "objective": res["objective"], "max_relative_move": change,
+                       "move_limit": ml})
+        if prev is not None and change > 0.5 * prev and change < 0.95 * ml:
+            ml = max(0.5 * change, 0.5 * s["cycle_tol"])    # free moves not contracting: tighten
+        prev = change
         say(f"  cycle {cycle + 1}: {res['status']}, {obj.name} {res['objective']:.6g} {obj.unit}, "
             f"max relative move {change:.3g}")
         z = res["z"]
@@ -336,6 +352,11 @@ def verify(spec, z, wing=None, predicted=None):
         vals["root_bending_rms"] = (d.gust_rms(z, c.get("gust_speed", VD), False)[0],
                                     c["root_bending_rms_max"], "upper", "N m",
                                     "Lyapunov, database rebuilt at the final design")
+    if "control_effectiveness_min" in c:
+        vals["control_effectiveness"] = (d.control_effectiveness(z, c.get("effectiveness_speed", VD),
+                                                                 False)[0],
+                                         c["control_effectiveness_min"], "lower", "-",
+                                         "static, database rebuilt at the final design")
     if getattr(d, "loop", None) is not None:
         if "gain_margin_db" in c:
             vals["gain_margin"] = (d.loop.gain_margin(z)[0], c["gain_margin_db"], "lower", "dB",
