@@ -6,9 +6,10 @@ given values. Equations are keyed by a name (usually the output they constrain, 
 so a user can drop one with ``free=["airspeed"]`` and add their own. The same equations serve the
 optimal-control builder ("end in a trim at these conditions").
 
-Flight conditions apply to models with the rigid-aircraft signals (body-velocity and rate states
-``u, v, w, p, q, r``; outputs ``airspeed``, ``beta``, ``phi``, ``psi``, ``phi_dot``, ``theta_dot``,
-``psi_dot``, ``climb_rate``, ``load_factor``). Angles in rad, speeds in m/s, altitude in m.
+Flight conditions apply to models with a rigid-body part: they read every signal name from the
+:class:`~aerotrim.aircraft.rigid_body.FlightSignals` the rigid body publishes (``model.flight``;
+body-velocity and rate states, airspeed, sideslip, attitude and rate outputs, climb rate, load
+factor), so no other module lists them. Angles in rad, speeds in m/s, altitude in m.
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ from .errors import InputError
 
 __all__ = ["Condition", "Equilibrium", "LevelFlight", "Climb", "Turn", "PullUp"]
 
-_BODY_DYNAMICS = ("u", "v", "w", "p", "q", "r")
 
 
 class Condition:
@@ -74,16 +74,24 @@ def _names(model):
     return names
 
 
-def _check_aircraft(model):
-    if model._cache.get("condition_aircraft"):
-        return
-    need = ("airspeed", "beta", "phi_dot", "theta_dot", "psi_dot", "climb_rate")
+def _flight(model):
+    """The model's :class:`FlightSignals`, checked once per model (cached in ``model._cache``).
+
+    A hand-built model without ``model.flight`` is accepted when it has the default names.
+    """
+    f = model._cache.get("condition_aircraft")
+    if f is not None:
+        return f
+    from .aircraft.rigid_body import FLIGHT
+    f = model.flight if getattr(model, "flight", None) is not None else FLIGHT
+    need = (f.airspeed, f.beta, f.phi_dot, f.theta_dot, f.psi_dot, f.climb_rate)
     missing = [n for n in need if n not in model.output_names]
-    if missing or not all(s in model.state_names for s in _BODY_DYNAMICS):
+    if missing or not all(s in model.state_names for s in f.body_dynamics):
         raise InputError("model", model.name,
-                         "an aircraft model with states u, v, w, p, q, r and outputs "
-                         + ", ".join(need))
-    model._cache["condition_aircraft"] = True
+                         "an aircraft model with a rigid-body part (states "
+                         + ", ".join(f.body_dynamics) + "; outputs " + ", ".join(need) + ")")
+    model._cache["condition_aircraft"] = f
+    return f
 
 
 def _check_speed_altitude(speed, altitude):
@@ -120,30 +128,32 @@ class Climb(Condition):
             raise InputError("climb_angle", self.climb_angle, "|gamma| < pi/2 rad")
 
     def _base(self, model):
-        _check_aircraft(model)
-        t = {f"der_{s}": ("der", s, 0.0) for s in _BODY_DYNAMICS}
-        t["airspeed"] = ("output", "airspeed", float(self.speed))
-        t["beta"] = ("output", "beta", 0.0)
-        t["phi_dot"] = ("output", "phi_dot", 0.0)
-        t["theta_dot"] = ("output", "theta_dot", 0.0)
-        t["psi_dot"] = ("output", "psi_dot", 0.0)
-        t["climb_rate"] = ("output", "climb_rate", float(self.speed * math.sin(self.climb_angle)))
-        if "psi" not in _names(model)[0]:
-            t["psi"] = ("output", "psi", float(self.heading))
+        f = _flight(model)
+        t = {f"der_{s}": ("der", s, 0.0) for s in f.body_dynamics}
+        t[f.airspeed] = ("output", f.airspeed, float(self.speed))
+        t[f.beta] = ("output", f.beta, 0.0)
+        t[f.phi_dot] = ("output", f.phi_dot, 0.0)
+        t[f.theta_dot] = ("output", f.theta_dot, 0.0)
+        t[f.psi_dot] = ("output", f.psi_dot, 0.0)
+        t[f.climb_rate] = ("output", f.climb_rate, float(self.speed * math.sin(self.climb_angle)))
+        if f.psi not in _names(model)[0]:
+            t[f.psi] = ("output", f.psi, float(self.heading))
         return t
 
     def targets(self, model):
         return self._base(model)
 
     def fixed_states(self, model):
+        f = _flight(model)
         states = _names(model)[0]
-        fixed = {"north": 0.0, "east": 0.0, "altitude": float(self.altitude)}
-        if "psi" in states:
-            fixed["psi"] = float(self.heading)
+        fixed = {f.position[0]: 0.0, f.position[1]: 0.0, f.altitude: float(self.altitude)}
+        if f.psi in states:
+            fixed[f.psi] = float(self.heading)
         return {k: v for k, v in fixed.items() if k in states}
 
     def guess(self, model):
-        g = {"u": float(self.speed), "theta": float(self.climb_angle), "throttle": 0.5}
+        f = _flight(model)
+        g = {f.velocity[0]: float(self.speed), f.theta: float(self.climb_angle), "throttle": 0.5}
         states, controls = _names(model)
         if "q0" in states:
             c, s = math.cos(self.climb_angle / 2), math.sin(self.climb_angle / 2)
@@ -182,27 +192,29 @@ class Turn(Climb):
             raise InputError("load_factor", self.load_factor, ">= 1 in a level or climbing turn")
 
     def targets(self, model):
+        f = _flight(model)
         t = self._base(model)
-        del t["psi_dot"]
+        del t[f.psi_dot]
         if self.bank_angle is not None:
-            t["phi"] = ("output", "phi", float(self.bank_angle))
+            t[f.phi] = ("output", f.phi, float(self.bank_angle))
         else:
-            t["load_factor"] = ("output", "load_factor", float(self.load_factor))
+            t[f.load_factor] = ("output", f.load_factor, float(self.load_factor))
         return t
 
     def guess(self, model):
         g = super().guess(model)
         n = self.load_factor if self.load_factor is not None else 1 / math.cos(self.bank_angle)
         phi = self.bank_angle if self.bank_angle is not None else math.acos(min(1.0, 1 / n))
+        f = _flight(model)
         states = _names(model)[0]
-        if "phi" in states:
-            g["phi"] = phi
+        if f.phi in states:
+            g[f.phi] = phi
         elif "q1" in states:
             qs = [float(v) for v in _euler_quat(phi, self.climb_angle)]
             g.update(dict(zip(("q0", "q1", "q2", "q3"), qs)))
         omega = 9.80665 * math.tan(phi) / self.speed
-        g["q"] = omega * math.sin(phi)
-        g["r"] = omega * math.cos(phi)
+        g[f.rates[1]] = omega * math.sin(phi)
+        g[f.rates[2]] = omega * math.cos(phi)
         return g
 
 
@@ -222,12 +234,13 @@ class PullUp(Climb):
     load_factor: float = 1.0
 
     def targets(self, model):
+        f = _flight(model)
         t = self._base(model)
-        del t["theta_dot"]
-        t["load_factor"] = ("output", "load_factor", float(self.load_factor))
+        del t[f.theta_dot]
+        t[f.load_factor] = ("output", f.load_factor, float(self.load_factor))
         return t
 
     def guess(self, model):
         g = super().guess(model)
-        g["q"] = (self.load_factor - 1.0) * 9.80665 / self.speed
+        g[_flight(model).rates[1]] = (self.load_factor - 1.0) * 9.80665 / self.speed
         return g

@@ -137,7 +137,10 @@ class TrimResult:
         d = {"status": self.status, "iterations": self.iterations,
              "residual": self.max_residual, "solve_time": self.solve_time,
              "controls": self.controls, "states": self.states}
-        for k in ("alpha", "beta", "theta", "phi", "airspeed", "load_factor", "psi_dot"):
+        f = self.model.flight
+        names = () if f is None else (f.alpha, f.beta, f.theta, f.phi, f.airspeed, f.load_factor,
+                                      f.psi_dot)
+        for k in names:
             if k in y:
                 d[k] = y[k]
         if self.free_parameters:
@@ -154,7 +157,8 @@ class TrimResult:
             extra = f"  ({math.degrees(val):.3f} deg)" if sig.unit == "rad" else ""
             lines.append(f"  {kind:<9s} {sig.name:<12s} {val:13.6g} {sig.unit:<7s}{extra}")
         y = self.outputs
-        for k in ("airspeed", "alpha", "beta", "gamma", "load_factor", "psi_dot"):
+        f = self.model.flight
+        for k in (() if f is None else f.summary_outputs):
             if k in y:
                 sig = self.model.signal(k)
                 extra = f"  ({math.degrees(y[k]):.3f} deg)" if sig.unit == "rad" else ""

@@ -35,7 +35,6 @@ __all__ = ["Manoeuvre"]
 
 
 #: states a trim pins only by convention (left free by "end in a trim")
-_POSITION_STATES = ("north", "east")
 
 
 def _is_trim(obj):
@@ -300,8 +299,10 @@ class Manoeuvre:
             default the horizontal position (``north``, ``east``) is free at the end: where the
             aircraft ends up is not part of a trim.
         """
-        if exclude is None:
-            exclude = tuple(n for n in _POSITION_STATES if n in self.model.state_names)
+        if exclude is None:   # the horizontal position states the rigid body publishes
+            flight = self.model.flight
+            exclude = tuple(n for n in (flight.position if flight is not None else ())
+                            if n in self.model.state_names)
         exclude = tuple(exclude)
         for name in exclude:
             self.model.state_index(name)
