@@ -91,14 +91,22 @@ def test_margin_and_cleared_speed_gradients(wing):
             assert abs(g[i] - fd) <= 1e-5 * max(abs(g[i]), 1e-8) + 1e-9, (r.name, i, g[i], fd)
 
 
+@pytest.fixture(scope="module")
+def design_static(wing):
+    return ASEDesign(DesignModel(wing, n_zones=10, n_modes=20, n_static=6))
+
+
 @pytest.mark.parametrize("change,tol", [(0.10, 0.01), (0.30, 0.03)])
-def test_fixed_basis_flutter_against_full_rebuild(dm, design, change, tol):
+def test_fixed_basis_flutter_against_full_rebuild(dm, design, design_static, change, tol):
     """Gauges changed by +-change (alternating root to tip): fixed-basis design-model flutter speed
-    against p-k on new modes of the FE model (tabulated strip GAF)."""
+    against p-k on new modes of the FE model (tabulated strip GAF). Measured: 20 modes -0.16 % and
+    -1.69 %; with 6 static modes added -0.07 % and -0.41 %."""
     z = 1 + change * np.where(np.arange(10) % 2, 1.0, -1.0)
     vf_fixed = design.flutter_speed(z, np.linspace(80, 200, 25), 300.0, gradient=False)[0]
+    vf_static = design_static.flutter_speed(z, np.linspace(80, 200, 25), 300.0, gradient=False)[0]
     vf_rebuilt = dm.rebuilt_pk(z, (vf_fixed - 10, vf_fixed + 10, 6)).flutter_speed
     assert abs(vf_fixed - vf_rebuilt) <= tol * vf_rebuilt
+    assert abs(vf_static - vf_rebuilt) <= abs(vf_fixed - vf_rebuilt)
 
 
 def test_goland_min_mass_study():

@@ -144,9 +144,20 @@ def _wing(spec):
     if "flap" in spec:
         f = spec["flap"]
         kw["flap"] = {"start": f["start"], "end": f["end"], "hinge": f["hinge"]}
-    wing = load(spec["wing"], **kw)
+    file = spec["_file"]
+    try:
+        wing = load(spec["wing"], **kw)
+    except InputError as exc:
+        raise InputError(f"{file}: wing", spec["wing"], f"a clamped_wing problem that loads ({exc})") from None
     if not hasattr(wing, "fe_matrices"):
-        raise InputError(f"{spec['_file']}: wing", spec["wing"], "a clamped_wing problem (beam FE)")
+        raise InputError(f"{file}: wing", spec["wing"], "a clamped_wing problem (beam FE)")
+    m = spec["model"]
+    if not 1 <= m["zones"] <= wing.n_elements:
+        raise InputError(f"{file}: [model].zones", m["zones"],
+                         f"an integer from 1 to the wing's n_elements = {wing.n_elements}")
+    if not 2 <= m["modes"] <= wing.n_dof - m["static_modes"]:
+        raise InputError(f"{file}: [model].modes", m["modes"],
+                         f"an integer from 2 to {wing.n_dof - m['static_modes']} (FE DOFs minus static modes)")
     return wing
 
 
