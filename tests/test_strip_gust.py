@@ -2,7 +2,6 @@
 rate-free gust form of Peters' inflow (aerotrim.aero.strip_nonlinear)."""
 
 import numpy as np
-import pytest
 
 import aerotrim as at
 from aerotrim.aero.peters import peters_matrices

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..errors import InputError, SolveError
+from ..errors import InputError, SolveError  # noqa: F401  (SolveError: kept importable)
 
 __all__ = ["Simulation", "simulate", "step_function"]
 

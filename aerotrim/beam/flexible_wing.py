@@ -713,7 +713,6 @@ class FlexibleWing(Model):
         inflow zero), mapped over the member's strips: one buffered call per member."""
         if self._cache_lin is None:
             from .tangent import Buffered
-            st = self.structure
             funs = {}
             for key, sf in self._strip_funs.items():
                 rows = self.strips.of_group(key)
