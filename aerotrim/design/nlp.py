@@ -108,6 +108,48 @@ class VectorCallback(ca.Callback):
         return {r.name: float(r.fun(z)[0]) for r in self.responses}
 
 
+class _IterationReport(ca.Callback):
+    """Ipopt iteration callback: one report line per iteration (objective, constraints, design)."""
+
+    def __init__(self, n, m, objective, constraints, sense, report):
+        ca.Callback.__init__(self)
+        self.n, self.m, self.obj, self.cons, self.sense, self.report = n, m, objective, constraints, sense, report
+        self.count = 0
+        self.construct("iteration_report", {})
+
+    def get_n_in(self):
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self):
+        return 1
+
+    def get_name_in(self, i):
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i):
+        return "ret"
+
+    def get_sparsity_in(self, i):
+        name = ca.nlpsol_out(i)
+        if name in ("x", "lam_x"):
+            return ca.Sparsity.dense(self.n, 1)
+        if name in ("g", "lam_g"):
+            return ca.Sparsity.dense(self.m, 1)
+        if name == "f":
+            return ca.Sparsity.dense(1, 1)
+        return ca.Sparsity(0, 0)
+
+    def eval(self, arg):
+        d = dict(zip(ca.nlpsol_out(), arg))
+        f = float(d["f"]) * self.obj.scale * self.sense
+        g = np.array(d["g"]).ravel()
+        parts = "  ".join(f"{r.name} {gi:+.3e}" for r, gi in zip(self.cons, g))
+        self.report(f"  iter {self.count:3d}  {self.obj.name} {f:.6g} {self.obj.unit}  "
+                    f"[scaled g <= 0] {parts}")
+        self.count += 1
+        return [0]
+
+
 def solve(objective, constraints, z0, lower, upper, names, max_iter=100, tol=1e-7, report=None,
           objective_sense="min"):
     """Minimise ``objective`` (a :class:`Response`, value scaled by its ``scale``) subject to the
@@ -129,6 +171,10 @@ def solve(objective, constraints, z0, lower, upper, names, max_iter=100, tol=1e-
     opts = {"ipopt.hessian_approximation": "limited-memory", "ipopt.max_iter": int(max_iter),
             "ipopt.tol": tol, "ipopt.acceptable_tol": 10 * tol, "ipopt.print_level": 0,
             "print_time": 0, "ipopt.sb": "yes", "ipopt.mu_strategy": "adaptive"}
+    live = None
+    if report is not None:
+        live = _IterationReport(n, len(constraints), objective, constraints, sgn, report)
+        opts["iteration_callback"] = live
     S = ca.nlpsol("design", "ipopt", nlp, opts)
     t0 = time.perf_counter()
     kw = {"x0": z0, "lbx": lower, "ubx": upper}
@@ -144,9 +190,10 @@ def solve(objective, constraints, z0, lower, upper, names, max_iter=100, tol=1e-
                                                                  its.get("inf_pr", []),
                                                                  its.get("inf_du", [])))]
     if report is not None:
-        for h in hist:
-            report(f"  iter {h['iteration']:3d}  {objective.name} {h['objective']:.6g}  "
-                   f"primal inf {h['inf_pr']:.2e}  dual inf {h['inf_du']:.2e}")
+        h = hist[-1] if hist else None
+        if h is not None:
+            report(f"  Ipopt: {st.get('return_status')}, {int(st.get('iter_count', 0))} iterations, "
+                   f"primal inf {h['inf_pr']:.2e}, dual inf {h['inf_du']:.2e}")
     zs = np.array(sol["x"]).ravel()
     return {"status": st.get("return_status", "unknown"), "success": bool(st.get("success")),
             "z": zs, "objective": float(objective.fun(zs)[0]), "iterations": int(st.get("iter_count", 0)),

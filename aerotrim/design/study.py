@@ -191,7 +191,7 @@ def build(spec, reference=None, wing=None):
     resp = []
     if spec["objective"] == "mass":
         resp.append(Response("flutter_damping_ks", lambda z: d.flutter_ks(z, speeds, rho_ks, om),
-                             -zreq, "upper", 0.01, "-zeta"))
+                             0.0 - zreq, "upper", 0.01, "-zeta"))
     qd = 0.5 * d.density * (c["divergence_margin"] * VD) ** 2
     resp.append(Response("divergence", lambda z: tuple(np.asarray(x) * qd for x in d.divergence(z)),
                          1.0, "upper", 1.0, "q_req/q_D"))
@@ -232,7 +232,7 @@ def build(spec, reference=None, wing=None):
     def ks_v(x):
         v, gz, gV = d.flutter_ks(x[:n], cj * x[n], rho_ks, om, speed_gradient=True)
         return v, np.append(gz, gV @ cj)
-    resp.insert(0, Response("flutter_damping_ks", ks_v, -zreq, "upper", 0.01, "-zeta"))
+    resp.insert(0, Response("flutter_damping_ks", ks_v, 0.0 - zreq, "upper", 0.01, "-zeta"))
     obj = Response("flutter_speed", lambda x: (float(x[n]), np.eye(n + 1)[n]), None, scale=Vreq,
                    unit="m/s")
     return dm, d, resp, obj
