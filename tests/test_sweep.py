@@ -92,6 +92,9 @@ def test_builtin_studies_load():
     assert len(nav.cases) == 50
     assert {c["speed"] for c in nav.cases} == {35.0 + 5.0 * i for i in range(10)}
     assert {c["altitude"] for c in nav.cases} == {0.0, 1000.0, 2000.0, 3000.0, 4000.0}
+    hel = Sweep("studies/helios_payload")
+    assert hel.spec["continuation"] == "payload" and len(hel.batches) == 1   # one chain, one task
+    assert [c["payload"] for c in hel.cases][0] == 0.0 and hel.cases[-1]["payload"] == 227.0
     pat = Sweep("patil_sigma")
     assert pat.spec["pipeline"] == ["flutter"] and len(pat.cases) == 16
     pat.check()

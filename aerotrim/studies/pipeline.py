@@ -320,7 +320,7 @@ def _num(v):
 
 
 _TRIM_OUTPUTS = ("airspeed", "alpha", "beta", "gamma", "theta", "phi", "load_factor", "psi_dot",
-                 "CL", "CD", "thrust", "dynamic_pressure")
+                 "CL", "CD", "thrust", "dynamic_pressure", "tip_deflection", "total_mass")
 
 
 class _Failed(Exception):
@@ -342,8 +342,18 @@ def _restore_trim(model, condition, state):
     return TrimResult(model, condition, a["x"], a["u"], a["p"], a["xdot"], {}, "warm", 0, 0.0)
 
 
-def _step_trim(ctx, model, cond, params, memo, warm, out, arrays):
+def _trim_function(model):
+    """``aerotrim.trim``, or for a free-flying flexible aircraft its own trim (elastic and inflow
+    states held steady as well: :func:`aerotrim.aircraft.flexible.trim`)."""
+    if hasattr(model, "steady_equations"):
+        from ..aircraft.flexible import trim
+        return trim
     from ..trim import trim
+    return trim
+
+
+def _step_trim(ctx, model, cond, params, memo, warm, out, arrays):
+    trim = _trim_function(model)
     spec = ctx.spec
     t = spec["trim"]
     condition = _condition(spec, cond)
@@ -381,9 +391,16 @@ def _key(name):
 
 def _step_modes(ctx, model, cond, params, memo, warm, out, arrays):
     modes = memo["linearize"].modes
+    if hasattr(model, "steady_equations"):           # flexible aircraft: rigid and elastic names
+        from ..aircraft.flexible import aircraft_modes
+        modes = aircraft_modes(model, memo["linearize"])
     keep = ctx.spec.get("modes", {}).get("names")
     seen = collections.Counter()
-    for m in modes:
+    # modes sharing a name: the oscillatory ones first, by frequency, then the real ones, so that
+    # "phugoid" is the lowest-frequency oscillatory phugoid, "phugoid_2" the next
+    order = sorted(range(len(modes)), key=lambda i: (modes[i].name, not modes[i].is_oscillatory,
+                                                     modes[i].natural_frequency, i))
+    for m in (modes[i] for i in order):
         if m.neutral or (keep is not None and m.name not in keep):
             continue
         seen[m.name] += 1
