@@ -201,14 +201,7 @@ class ProcessPool:
                         res = f.result()
                     except cf.process.BrokenProcessPool:
                         broken = True
-                        tries[b[0]] = tries.get(b[0], 0) + 1
-                        if tries[b[0]] > MAX_BATCH_RETRIES:
-                            on_batch({"rows": _failed_rows(
-                                b, f"worker process died {MAX_BATCH_RETRIES + 1} times running "
-                                   "this batch (killed, or out of memory)"), "build_time": 0.0,
-                                "worker": None})
-                        else:
-                            queue.append(b)
+                        queue.append(b)
                         continue
                     on_batch(res)
                 if broken:
@@ -222,8 +215,22 @@ class ProcessPool:
                             queue.append(b)
                     self._kill()
                     self.restarts += 1
+                    # which batch killed its worker is unknown: every batch in flight counts a
+                    # try; one in flight at MAX_BATCH_RETRIES + 1 deaths is recorded as failed
+                    again = []
+                    for b in (resume(b) for b in queue):
+                        if not any(e[3] for e in b[1]):
+                            continue
+                        tries[b[0]] = tries.get(b[0], 0) + 1
+                        if tries[b[0]] > MAX_BATCH_RETRIES:
+                            on_batch({"rows": _failed_rows(
+                                b, f"worker process died {tries[b[0]]} times running this batch "
+                                   "(killed, or out of memory)"), "build_time": 0.0,
+                                "worker": None})
+                        else:
+                            again.append(b)
+                    queue = again
                     self.start()
-                    queue = [q for q in (resume(b) for b in queue) if any(e[3] for e in q[1])]
         except BaseException:
             # Ctrl-C: keep every case that had finished, then stop the workers
             self._drain(row_sent)
@@ -237,6 +244,9 @@ class ProcessPool:
         if self.pool is not None:
             self.pool.shutdown(wait=True, cancel_futures=True)
             self.pool = None
+        if getattr(self, "queue", None) is not None:
+            self.queue.close()
+            self.queue = None
 
 
 class Dask:

@@ -305,7 +305,8 @@ _UNITS = {"speed": "m/s", "altitude": "m", "climb_angle": "rad", "heading": "rad
           "flutter_speed": "m/s", "flutter_frequency": "rad/s", "divergence_speed": "m/s",
           "ase_flutter_speed": "m/s", "ase_flutter_frequency": "rad/s",
           "ase_divergence_speed": "m/s", "tip_vertical_displacement": "m", "tip_twist": "rad",
-          "final_time": "s", "mass": "kg", "EI": "N m^2", "GJ": "N m^2"}
+          "final_time": "s", "mass": "kg", "EI": "N m^2", "GJ": "N m^2", "payload": "kg",
+          "tip_deflection": "m", "total_mass": "kg", "flap": "rad"}
 
 
 def unit_of(name, spec=None):
