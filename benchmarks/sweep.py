@@ -27,7 +27,6 @@ a core shows 50 %).
 Run: python benchmarks/sweep.py [repeats] [--no-dask | --dask-only]
 """
 
-import os
 import sys
 import tempfile
 import time

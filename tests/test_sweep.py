@@ -9,14 +9,13 @@ import sqlite3
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
 import aerotrim as at
 from aerotrim.errors import InputError, UnknownNameError
 from aerotrim.studies import Store, Sweep
-from aerotrim.studies.executors import ProcessPool, Sequential
+from aerotrim.studies.executors import ProcessPool
 from aerotrim.studies.spec import case_id, plan, study_from_dict
 
 

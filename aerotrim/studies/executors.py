@@ -296,7 +296,6 @@ class Dask:
         self.startup_time += time.perf_counter() - t0
 
     def run(self, spec_json, batches, on_row, on_batch, functions=None):
-        from distributed import as_completed
         if self.client is None:
             self.start()
         futs = {}

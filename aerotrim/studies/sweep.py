@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import collections
 import json
-import math
 import sys
 import time
 from pathlib import Path
