@@ -367,21 +367,24 @@ def _finish(rom, full_err_model, measure, omega, full_norm_model=None):
 
 
 # ---------------------------------------------------------------------------------- splitting
-def _stability_tol(A, tol):
-    return tol if tol is not None else 1e-9 * max(1.0, float(np.max(np.abs(A))) if A.size else 1.0)
+def _is_stable(tol):
+    """Predicate on an eigenvalue ``(re, im)``: ``re < -tol`` (absolute, if given) or, by default,
+    ``re < -1e-9 max(1, |lambda|)`` (so exact and round-off zeros stay in the kept part)."""
+    if tol is not None:
+        return lambda re, im: re < -tol
+    return lambda re, im: re < -1e-9 * max(1.0, float(np.hypot(re, im)))
 
 
 def stable_unstable_split(A, B, C, tol=None):
     """Additive split ``G = G_s + G_u`` by an ordered real Schur form and a Sylvester equation.
 
     Returns ``(As, Bs, Cs, Au, Bu, Cu, X)`` with ``As`` holding the eigenvalues with
-    ``Re(lambda) < -tol`` (default ``1e-9 max|A_ij|``) and ``Au`` the rest; ``X`` (n, n) maps
+    ``Re(lambda) < -tol`` (default ``-1e-9 max(1, |lambda|)``) and ``Au`` the rest; ``X`` (n, n) maps
     ``[x_s; x_u]`` to the original coordinates (``x = X [x_s; x_u]``).
     """
     A = _dense(A)
     n = A.shape[0]
-    tol = _stability_tol(A, tol)
-    T, Z, k = scipy.linalg.schur(A, output="real", sort=lambda re, im: re < -tol)
+    T, Z, k = scipy.linalg.schur(A, output="real", sort=_is_stable(tol))
     T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
     Xs = scipy.linalg.solve_sylvester(T11, -T22, -T12) if 0 < k < n else np.zeros((k, n - k))
     S = np.eye(n)
@@ -559,9 +562,9 @@ def modal_truncation(model, order, *, criterion="frequency", residualise=True, t
     T, lams, groups = _real_modal_basis(A)
     Ti = np.linalg.solve(T, np.eye(n))
     Az, Bz, Cz = Ti @ A @ T, Ti @ B, C @ T
-    tol = _stability_tol(A, tol)
-    unstable = [g for g, l in zip(groups, lams) if l.real >= -tol]
-    stable = [(g, l) for g, l in zip(groups, lams) if l.real < -tol]
+    ok = _is_stable(tol)
+    unstable = [g for g, l in zip(groups, lams) if not ok(l.real, l.imag)]
+    stable = [(g, l) for g, l in zip(groups, lams) if ok(l.real, l.imag)]
     if criterion == "dominance":
         score = [np.linalg.norm(Cz[:, g]) * np.linalg.norm(Bz[g]) / abs(l.real) for g, l in stable]
         stable = [stable[i] for i in np.argsort(score)[::-1]]

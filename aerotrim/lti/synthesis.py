@@ -359,8 +359,11 @@ def mixed_sensitivity(plant, W1, W2=None, W3=None, *, measurement=None, control_
         if np.isscalar(W):
             return control.ss([], [], [], np.atleast_2d(float(W)))
         return control.ss(W)
+    import warnings
     try:
-        Km, CL, info = control.mixsyn(G, as_ss(W1), as_ss(W2), as_ss(W3))
+        with warnings.catch_warnings():      # python-control's augw still calls its deprecated connect()
+            warnings.simplefilter("ignore", FutureWarning)
+            Km, CL, info = control.mixsyn(G, as_ss(W1), as_ss(W2), as_ss(W3))
     except ImportError as exc:
         raise InputError("slycot", "not installed",
                          "the optional slycot package for H-infinity synthesis: "
