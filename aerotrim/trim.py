@@ -46,6 +46,8 @@ __all__ = ["TrimProblem", "TrimResult", "trim", "trim_sweep"]
 _CACHE_KEY = "trim_problems"     # model._cache entry: {structure key: _Compiled}
 _MAX_CACHED = 64                 # structures kept per model (oldest dropped first)
 
+_ROUND_OFF = 1e-20   # |value| below which a Newton trim entry is round-off of an exact zero (SI)
+
 _IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
           "ipopt.tol": 1e-12, "ipopt.constr_viol_tol": 1e-11, "ipopt.max_iter": 200}
 
@@ -445,6 +447,13 @@ class TrimProblem:
     def _result(self, comp, zf, g_eq, theta, status, iterations, elapsed, free, solver):
         m = self.model
         nx, nu = m.nx, m.nu
+        if solver.startswith("newton"):
+            # Newton leaves round-off (~1e-30) where the exact root is zero (the lateral states of a
+            # symmetric trim); snap it, so a symmetric trim is exactly symmetric as Ipopt's is.
+            # Optimal-control problems started from the trim are sensitive to such noise (the
+            # Navion roll took 274 Ipopt iterations from the noisy start, 26 from the snapped one).
+            # 1e-20 in SI units is far below any physical value and changes no residual above tol.
+            zf = np.where(np.abs(zf) < _ROUND_OFF, 0.0, zf)
         z = comp.full(zf, theta, bounds=False)
         p = self.p.copy()
         for j, n in enumerate(free):
