@@ -39,6 +39,7 @@ import numpy as np
 
 from .conditions import Condition, Equilibrium
 from .errors import InputError, TrimError
+from .results import Record
 from .numerics import SquareNewton
 
 __all__ = ["TrimProblem", "TrimResult", "trim", "trim_sweep"]
@@ -68,7 +69,7 @@ _EXPLAIN = {
 
 
 @dataclass
-class TrimResult:
+class TrimResult(Record):
     """A converged trim point.
 
     Attributes
@@ -92,6 +93,8 @@ class TrimResult:
         ``"newton"`` (compiled full Newton), ``"newton-ls"`` (line-search chord Newton) or
         ``"ipopt"``.
     """
+
+    record_kind = "trim"
 
     model: object
     condition: Condition

@@ -7,11 +7,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..results import Record
+
 __all__ = ["FlutterResult"]
 
 
 @dataclass
-class FlutterResult:
+class FlutterResult(Record):
     """Flutter and divergence of an aeroelastic system over a speed sweep.
 
     Attributes
@@ -40,6 +42,8 @@ class FlutterResult:
     reference : dict
         Extra scalars for nondimensional results (e.g. ``semichord``, ``omega_theta``).
     """
+
+    record_kind = "flutter"
 
     speeds: np.ndarray
     damping: np.ndarray

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..results import Record
 from ..errors import InputError
 from .methods import lagrange_basis
 from .simulate import PiecewiseSimulator
@@ -11,7 +12,7 @@ from .simulate import PiecewiseSimulator
 __all__ = ["ManoeuvreSolution"]
 
 
-class ManoeuvreSolution:
+class ManoeuvreSolution(Record):
     """Optimal trajectories of a :class:`~aerotrim.ocp.Manoeuvre`.
 
     Attributes
@@ -32,6 +33,8 @@ class ManoeuvreSolution:
         ``max_defect``, ``worst_state``, ``path_violation`` and ``bound_violation`` (largest
         excess over a path constraint or a state bound along the re-simulation).
     """
+
+    record_kind = "manoeuvre"
 
     def __init__(self, transcription, out, info):
         tr = self.transcription = transcription
