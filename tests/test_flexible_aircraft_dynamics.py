@@ -97,3 +97,14 @@ def test_small_gust_nonlinear_equals_linearised(helios, trims):
         d_lin = y[:, lin.output_names.index(name)]
         assert np.abs(d_nl).max() > 0
         assert np.abs(d_nl - d_lin).max() < 0.01 * np.abs(d_nl).max(), name
+
+
+def test_phugoid_root_locus_plot(helios, trims, tmp_path):
+    """Root locus of the phugoid against payload, flexible and rigid side by side (seed 001)."""
+    from aerotrim.aircraft import flexible_studies as fs
+    flex = fs.phugoid_locus(helios, LEVEL, [0.0, 100.0, 200.0])
+    rigid = fs.phugoid_locus(helios, LEVEL, [0.0, 100.0, 200.0], rigid=True)
+    assert flex.onset_interval() == (100.0, 200.0) and rigid.onset_interval() is None
+    assert np.all(np.diff(flex.eigenvalues.imag) > 0)          # the phugoid speeds up with payload
+    path = fs.plot_root_locus(flex, rigid, tmp_path / "locus.png")
+    assert path.stat().st_size > 10000
