@@ -28,14 +28,14 @@ from _common import header, median_time
 
 import aerotrim as at
 from aerotrim.aero.strip import gaf as strip_gaf
-from aerotrim.lti.reduce import _Resolvent, _sigma_max, balanced_truncation, krylov
+from aerotrim.lti.reduce import BalancedTruncation, _Resolvent, _sigma_max, krylov
 from aerotrim.rfa import RationalFit
 
 FLAP = {"start": 4.0, "end": 6.0, "hinge": 0.75}
 SPEED = 180.0
 SHIFTS = [0.0, 65j, 200j]
 #: size -> (modes, lags): n_x = 2 n + L (n + 1) + 3
-LAYOUT = {500: (48, 8), 1000: (70, 12), 2000: (100, 18), 5000: (160, 29)}
+LAYOUT = {500: (50, 8), 1000: (72, 12), 2000: (100, 18), 5000: (160, 30)}
 
 
 def roger_fit(gaf, roots):
@@ -70,6 +70,13 @@ def large_ase(size):
     return scipy.sparse.csc_matrix(A), B, C[:1], D[:1]
 
 
+def _once(fn):
+    """``(time, result)`` of one call (sizes where repeating the dense O(n^3) set-up is too slow)."""
+    t0 = time.perf_counter()
+    out = fn()
+    return time.perf_counter() - t0, out
+
+
 class Reference:
     """The full model's response on a fixed grid, computed once (sparse LU per frequency)."""
 
@@ -102,7 +109,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[500, 2000, 5000], choices=sorted(LAYOUT))
     ap.add_argument("--balanced-max", type=int, default=2000,
-                    help="largest size for balanced truncation (dense O(n^3); 5000 takes many minutes)")
+                    help="largest size for balanced truncation (dense O(n^3); 5000 takes many minutes; "
+                         "above 1000 states it is timed once)")
     ap.add_argument("--repeats", type=int, default=3)
     args = ap.parse_args()
     header("Model reduction: balanced truncation vs two-sided rational Krylov (Goland + flap, "
@@ -124,24 +132,13 @@ def main():
               f"(model build + reference response {build:.1f} s)", flush=True)
         if size <= args.balanced_max:
             Ad = A.toarray()
-            t1 = time.perf_counter()
-            full = balanced_truncation((Ad, B, C, D), 4, measure=False)
-            t_first = time.perf_counter() - t1
-            hsv = full.hsv
-            nu = full.n_unstable
-            # the order reaching 1 %: search on the computed HSVs (bound first, then measured error)
-            r_b, e_b = None, None
-            for r in range(nu + 2, 81, 2):
-                rom = balanced_truncation((Ad, B, C, D), r, measure=False) if r != 4 else full
-                e = ref.relative_error(rom)
-                if e <= 0.01:
-                    r_b, e_b = r, e
-                    break
-            reps = args.repeats if n <= 2000 else 1
-            t_b, _ = median_time(lambda: balanced_truncation((Ad, B, C, D), r_b, measure=False), max(reps, 3)) \
-                if n <= 2000 else (t_first, None)
+            reps = args.repeats if n <= 1000 else 1
+            t_b, bt = median_time(lambda: BalancedTruncation((Ad, B, C, D)), max(reps, 3)) if reps > 1 \
+                else _once(lambda: BalancedTruncation((Ad, B, C, D)))
+            r_b, _, e_b = smallest_order(lambda r: bt(r, measure=False), ref, start=bt.n_unstable + 2)
+            runs = f"median of {max(reps, 3)}" if reps > 1 else "1 run"
             print(f"{n:>7d} {'balanced':>9s} {r_b:>6d} {e_b:>11.4f} {t_b:>10.3f} {t_b / t_k:>15.1f}x   "
-                  f"({nu} unstable kept, sigma_1 = {hsv[0]:.3g})", flush=True)
+                  f"({bt.n_unstable} unstable kept, sigma_1 = {bt.hsv[0]:.3g}, {runs})", flush=True)
         else:
             print(f"{n:>7d} {'balanced':>9s} {'-':>6s} {'-':>11s} {'skipped':>10s} {'':>16s}   "
                   f"(--balanced-max {args.balanced_max}; dense O(n^3))", flush=True)

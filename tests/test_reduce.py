@@ -259,3 +259,11 @@ def test_cli_reduce_missing_model(tmp_path, capsys):
     rc = main(["reduce", str(tmp_path / "none.npz"), "--order", "3"])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "MODEL" in err[0]
+
+
+def test_krylov_shift_at_a_pole_is_an_input_error(navion, navion_trim):
+    lin = at.linearize(navion, navion_trim)          # integrators: s = 0 is a pole
+    with pytest.raises(InputError, match="shifts"):
+        red.krylov(lin, 6, shifts=[0.0, 1j])
+    rom = red.modal_truncation(lin, 8)               # defective zero eigenvalues split off first
+    assert rom.n_unstable >= 3 and rom.relative_error < 0.5

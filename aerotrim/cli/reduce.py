@@ -111,6 +111,9 @@ def reduce_command(args):
     except InputError as exc:
         if exc.field == "order":
             raise InputError("--order", args.order, exc.expected) from None
+        if exc.field == "shifts":
+            raise InputError("--shifts", args.shifts if args.shifts is not None else "default 0,...",
+                             f"{exc.expected}: {exc.value} is one") from None
         raise
     if out is not None:
         with atomic_path(out) as tmp:

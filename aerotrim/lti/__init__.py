@@ -10,6 +10,6 @@ from .random import (NOISE_CONVENTIONS, Covariance, OutputPSD, RMSResult, covari
 
 __all__ = ["rms", "covariance", "output_psd", "noise_intensity", "NOISE_CONVENTIONS", "RMSResult",
            "Covariance", "OutputPSD"]
-from .reduce import (ReducedModel, balanced_truncation, hinf_error, hinf_norm, krylov,  # issue 12
+from .reduce import (BalancedTruncation, ReducedModel, balanced_truncation, hinf_error, hinf_norm, krylov,  # issue 12
                      modal_truncation, stable_unstable_split)
 from .export import load_statespace, save_statespace  # issue 12

@@ -49,7 +49,7 @@ import scipy.sparse.linalg
 
 from ..errors import InputError
 
-__all__ = ["ReducedModel", "balanced_truncation", "modal_truncation", "krylov", "reduce",
+__all__ = ["ReducedModel", "balanced_truncation", "BalancedTruncation", "modal_truncation", "krylov", "reduce",
            "stable_unstable_split", "hankel_singular_values", "hinf_norm", "hinf_error",
            "frequency_response", "as_statespace", "METHODS"]
 
@@ -157,18 +157,31 @@ class _Resolvent:
             for k0 in range(0, len(s), 64):
                 sk = s[k0:k0 + 64]
                 M = sk[:, None, None] * I[None] - self.A[None]
-                X = np.linalg.solve(M, np.broadcast_to(self.B, (len(sk), n, m)))
+                try:
+                    X = np.linalg.solve(M, np.broadcast_to(self.B, (len(sk), n, m)))
+                except np.linalg.LinAlgError:         # a pole on the grid: NaN there
+                    X = np.array([_solve_or_nan(Mi, self.B) for Mi in M])
                 out[k0:k0 + 64] = self.C @ X + self.D
             return out
         if self.mode == "sparse":
             I = scipy.sparse.identity(n, format="csc")
             for k, sk in enumerate(s):
-                lu = scipy.sparse.linalg.splu((sk * I - self.A).tocsc().astype(complex))
-                out[k] = self.C @ lu.solve(self.B.astype(complex)) + self.D
+                try:
+                    lu = scipy.sparse.linalg.splu((sk * I - self.A).tocsc().astype(complex))
+                    out[k] = self.C @ lu.solve(self.B.astype(complex)) + self.D
+                except RuntimeError:                  # exactly singular: a pole on the grid
+                    out[k] = np.nan
             return out
         for k, sk in enumerate(s):
             out[k] = self.CQ @ _hessenberg_solve(self.H, sk, self.QB) + self.D
         return out
+
+
+def _solve_or_nan(M, B):
+    try:
+        return np.linalg.solve(M, B)
+    except np.linalg.LinAlgError:
+        return np.full(B.shape, np.nan, complex)
 
 
 def _hessenberg_solve(H, s, B):
@@ -216,15 +229,23 @@ def _grid(poles, omega=None, points=400):
 
 
 def _sigma_max(G):
+    """Largest singular value per frequency (NaN where the response is not finite)."""
     if G.shape[1] == 1 or G.shape[2] == 1:
         return np.sqrt(np.sum(np.abs(G) ** 2, axis=(1, 2)))
-    return np.linalg.norm(G, 2, axis=(1, 2))
+    out = np.full(G.shape[0], np.nan)
+    ok = np.all(np.isfinite(G), axis=(1, 2))
+    if np.any(ok):
+        out[ok] = np.linalg.norm(G[ok], 2, axis=(1, 2))
+    return out
 
 
 def _peak(fun, grid, refine=True, top=6):
     """``(peak, omega)`` of ``fun(omega) -> sigma_max`` over ``grid``, refined near the top values."""
     from scipy.optimize import minimize_scalar
-    vals = fun(grid)
+    vals = np.asarray(fun(grid), float)
+    if not np.any(np.isfinite(vals)):
+        return float("nan"), float("nan")
+    vals = np.where(np.isfinite(vals), vals, -np.inf)      # poles exactly on the grid are skipped
     k = int(np.argmax(vals))
     best, wbest = float(vals[k]), float(grid[k])
     if not refine or len(grid) < 3:
@@ -240,7 +261,8 @@ def _peak(fun, grid, refine=True, top=6):
         a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
         if b <= a:
             continue
-        r = minimize_scalar(lambda w: -float(fun(np.array([w]))[0]), bounds=(a, b), method="bounded",
+        r = minimize_scalar(lambda w: -np.nan_to_num(float(fun(np.array([w]))[0]), nan=-np.inf),
+                            bounds=(a, b), method="bounded",
                             options={"xatol": 1e-7 * max(b, 1e-12), "maxiter": 60})
         if -r.fun > best:
             best, wbest = float(-r.fun), float(r.x)
@@ -447,62 +469,78 @@ def balanced_truncation(model, order=None, *, rtol=None, tol=None, measure=True,
         ``hsv`` of the stable part, ``error_bound = 2 sum(hsv[r_s:])``, ``hinf_error`` of the stable
         part (the unstable part cancels exactly), ``relative_error`` against the full stable part.
     """
-    A, B, C, D, _, inputs, outputs, ref = as_statespace(model, reference)
-    t0 = time.perf_counter()
-    A = _dense(A)
-    As, Bs, Cs, Au, Bu, Cu, X = stable_unstable_split(A, B, C, tol)
-    nu, ns = Au.shape[0], As.shape[0]
-    if ns:
-        Lc, Lo, U, s, Vv = _gramian_factors(As, Bs, Cs)
-    else:
-        s = np.zeros(0)
-    base = time.perf_counter() - t0
-
-    def build(r):
-        t1 = time.perf_counter()
-        rs = r - nu
-        if ns and rs > 0:
-            keep = s[:rs] > 0
-            rs = int(np.count_nonzero(keep))
-            isq = 1.0 / np.sqrt(s[:rs])
-            T = Lc @ Vv[:, :rs] * isq
-            W = Lo @ U[:, :rs] * isq
-            Ar, Br, Cr = W.T @ As @ T, W.T @ Bs, Cs @ T
-        else:
-            rs, T, W = 0, np.zeros((ns, 0)), np.zeros((ns, 0))
-            Ar, Br, Cr = np.zeros((0, 0)), np.zeros((0, B.shape[1])), np.zeros((C.shape[0], 0))
-        Af = scipy.linalg.block_diag(Ar, Au)
-        Bf = np.vstack([Br, Bu])
-        Cf = np.hstack([Cr, Cu])
-        names = [f"balanced{i + 1}" for i in range(rs)] + [f"unstable{i + 1}" for i in range(nu)]
-        sys = _ss(Af, Bf, Cf, D, names, inputs, outputs, "rom")
-        Xinv_s = np.linalg.solve(X, np.eye(X.shape[0]))
-        Vfull = X @ scipy.linalg.block_diag(T, np.eye(nu))
-        Wfull = (scipy.linalg.block_diag(W, np.eye(nu)).T @ Xinv_s).T
-        bound = 2.0 * float(np.sum(s[rs:])) if ns else 0.0
-        rom = ReducedModel(sys, "balanced", rs + nu, nu, s.copy(), bound, reference=ref, V=Vfull,
-                           W=Wfull, elapsed=base + time.perf_counter() - t1)
-        stable_full = (As, Bs, Cs, D)
-        stable_rom = (Ar, Br, Cr, D)
-        if measure:
-            rom.hinf_error, rom.omega_peak = hinf_error(stable_full, stable_rom, omega)
-            rom.hinf_full = hinf_norm(stable_full, omega)[0]
-            rom.relative_error = rom.hinf_error / rom.hinf_full if rom.hinf_full > 0 else float("inf")
-        return rom
-
+    bt = BalancedTruncation(model, tol=tol, reference=reference)
     if order is None:
         if rtol is None:
             raise InputError("order", None, "an integer order or rtol (relative H-infinity error)")
-        top = nu + ns if max_order is None else min(int(max_order), nu + ns)
-        for r in range(max(nu, 1), top + 1):
-            rom = build(r)
+        top = bt.n if max_order is None else min(int(max_order), bt.n)
+        rom = None
+        for r in range(max(bt.n_unstable, 1), top + 1):
+            rom = bt(r, measure=True, omega=omega)
             if rom.relative_error <= rtol:
                 return rom
         return rom
-    order = _check_order(order, nu + ns)
-    if order < nu:
-        raise InputError("order", order, f"at least {nu} (the unstable states, kept exactly)")
-    return build(order)
+    return bt(order, measure=measure, omega=omega)
+
+
+class BalancedTruncation:
+    """The expensive part of balanced truncation done once: split, Gramians, Hankel SVD.
+
+    ``bt = BalancedTruncation(model)``; ``bt(order)`` then builds a :class:`ReducedModel` of any
+    order cheaply (its ``elapsed`` includes the set-up time, ``setup_time``). ``bt.hsv`` are the
+    Hankel singular values of the stable part, ``bt.n_unstable`` the states kept exactly.
+    """
+
+    def __init__(self, model, tol=None, reference=None):
+        A, B, C, D, _, self.inputs, self.outputs, self.reference = as_statespace(model, reference)
+        t0 = time.perf_counter()
+        A = _dense(A)
+        self.B_shape, self.C_shape = B.shape, C.shape
+        As, Bs, Cs, Au, Bu, Cu, X = stable_unstable_split(A, B, C, tol)
+        self.stable, self.unstable = (As, Bs, Cs, D), (Au, Bu, Cu)
+        self.n_unstable, self.n_stable = Au.shape[0], As.shape[0]
+        self.n = self.n_unstable + self.n_stable
+        if self.n_stable:
+            self.Lc, self.Lo, self.U, self.hsv, self.Vv = _gramian_factors(As, Bs, Cs)
+        else:
+            self.hsv = np.zeros(0)
+        self.X, self.Xinv = X, np.linalg.inv(X)
+        self.setup_time = time.perf_counter() - t0
+        self._norm = None
+
+    def __call__(self, order, measure=True, omega=None):
+        order = _check_order(order, self.n)
+        nu, ns, s = self.n_unstable, self.n_stable, self.hsv
+        if order < nu:
+            raise InputError("order", order, f"at least {nu} (the unstable states, kept exactly)")
+        t1 = time.perf_counter()
+        As, Bs, Cs, D = self.stable
+        Au, Bu, Cu = self.unstable
+        rs = order - nu
+        if ns and rs > 0:
+            rs = int(np.count_nonzero(s[:rs] > 0))
+            isq = 1.0 / np.sqrt(s[:rs])
+            T = self.Lc @ self.Vv[:, :rs] * isq
+            W = self.Lo @ self.U[:, :rs] * isq
+            Ar, Br, Cr = W.T @ As @ T, W.T @ Bs, Cs @ T
+        else:
+            rs, T, W = 0, np.zeros((ns, 0)), np.zeros((ns, 0))
+            Ar, Br, Cr = np.zeros((0, 0)), np.zeros((0, self.B_shape[1])), np.zeros((self.C_shape[0], 0))
+        names = [f"balanced{i + 1}" for i in range(rs)] + [f"unstable{i + 1}" for i in range(nu)]
+        sys = _ss(scipy.linalg.block_diag(Ar, Au), np.vstack([Br, Bu]), np.hstack([Cr, Cu]), D,
+                  names, self.inputs, self.outputs, "rom")
+        Vfull = self.X @ scipy.linalg.block_diag(T, np.eye(nu))
+        Wfull = (scipy.linalg.block_diag(W, np.eye(nu)).T @ self.Xinv).T
+        bound = 2.0 * float(np.sum(s[rs:])) if ns else 0.0
+        rom = ReducedModel(sys, "balanced", rs + nu, nu, s.copy(), bound, reference=dict(self.reference),
+                           V=Vfull, W=Wfull, elapsed=self.setup_time + time.perf_counter() - t1)
+        if measure:
+            rom.hinf_error, rom.omega_peak = hinf_error(self.stable, (Ar, Br, Cr, D), omega)
+            if self._norm is None or omega is not None:
+                self._norm = hinf_norm(self.stable, omega)[0]
+            rom.hinf_full = self._norm
+            rom.relative_error = rom.hinf_error / rom.hinf_full if rom.hinf_full > 0 else float("inf")
+        return rom
 
 
 def _check_order(order, n):
@@ -559,22 +597,25 @@ def modal_truncation(model, order, *, criterion="frequency", residualise=True, t
     order = _check_order(order, n)
     if criterion not in ("frequency", "dominance"):
         raise InputError("criterion", criterion, "'frequency' or 'dominance'")
-    T, lams, groups = _real_modal_basis(A)
-    Ti = np.linalg.solve(T, np.eye(n))
-    Az, Bz, Cz = Ti @ A @ T, Ti @ B, C @ T
-    ok = _is_stable(tol)
-    unstable = [g for g, l in zip(groups, lams) if not ok(l.real, l.imag)]
-    stable = [(g, l) for g, l in zip(groups, lams) if ok(l.real, l.imag)]
+    # unstable/marginal part split off first (ordered Schur + Sylvester: robust for the defective
+    # zero eigenvalues of an aircraft's position states); modes only of the stable part
+    As, Bs, Cs, Au, Bu, Cu, X = stable_unstable_split(A, B, C, tol)
+    nu, ns = Au.shape[0], As.shape[0]
+    if order < nu:
+        raise InputError("order", order, f"at least {nu} (the unstable/marginal modes, kept exactly)")
+    T, lams, groups = _real_modal_basis(As)
+    if ns and np.linalg.cond(T) > 1e12:
+        raise InputError("model", "defective stable part",
+                         "diagonalisable stable dynamics for modal truncation (use balanced)")
+    Ti = np.linalg.inv(T) if ns else T.T
+    Az, Bz, Cz = Ti @ As @ T, Ti @ Bs, Cs @ T
+    stable = list(zip(groups, lams))
     if criterion == "dominance":
         score = [np.linalg.norm(Cz[:, g]) * np.linalg.norm(Bz[g]) / abs(l.real) for g, l in stable]
         stable = [stable[i] for i in np.argsort(score)[::-1]]
-    nu = sum(len(g) for g in unstable)
-    if order < nu:
-        raise InputError("order", order, f"at least {nu} (the unstable/marginal modes, kept exactly)")
-    keep = [i for g in unstable for i in g]
-    disc = []
+    keep, disc = [], []
     for g, _ in stable:
-        if len(keep) + len(g) <= order and len(disc) == 0:
+        if nu + len(keep) + len(g) <= order and len(disc) == 0:
             keep += g
         else:
             disc += g
@@ -583,11 +624,19 @@ def modal_truncation(model, order, *, criterion="frequency", residualise=True, t
     if residualise and disc:
         A22 = Az[np.ix_(disc, disc)]
         Dr = D - Cz[:, disc] @ np.linalg.solve(A22, Bz[disc])
-    names = [f"unstable{i + 1}" for i in range(nu)] + [f"modal{i + 1}" for i in range(len(keep) - nu)]
-    sys = _ss(A11, B1, C1, Dr, names, inputs, outputs, "rom")
-    rom = ReducedModel(sys, "modal", len(keep), nu, reference=ref, V=T[:, keep], W=Ti[keep].T,
+    names = [f"modal{i + 1}" for i in range(len(keep))] + [f"unstable{i + 1}" for i in range(nu)]
+    sys = _ss(scipy.linalg.block_diag(A11, Au), np.vstack([B1, Bu]), np.hstack([C1, Cu]), Dr,
+              names, inputs, outputs, "rom")
+    Xi = np.linalg.inv(X)
+    V = X @ scipy.linalg.block_diag(T[:, keep], np.eye(nu))
+    W = (scipy.linalg.block_diag(Ti[keep], np.eye(nu)) @ Xi).T
+    rom = ReducedModel(sys, "modal", len(keep) + nu, nu, reference=ref, V=V, W=W,
                        elapsed=time.perf_counter() - t0)
-    return _finish(rom, (A, B, C, D), measure, omega)
+    if measure:       # the unstable part is kept exactly: the error is that of the stable part
+        rom.hinf_error, rom.omega_peak = hinf_error((As, Bs, Cs, D), (A11, B1, C1, Dr), omega)
+        rom.hinf_full = hinf_norm((As, Bs, Cs, D), omega)[0]
+        rom.relative_error = rom.hinf_error / rom.hinf_full if rom.hinf_full > 0 else float("inf")
+    return rom
 
 
 # ---------------------------------------------------------------------------------- Krylov
@@ -598,14 +647,25 @@ class _ShiftSolver:
         n = A.shape[0]
         self.real = abs(complex(s).imag) == 0
         dt = float if self.real else complex
+        pole = InputError("shifts", complex(s), "expansion points that are not poles of the model "
+                          "(s I - A singular; e.g. no 0 for a model with integrators)")
         if scipy.sparse.issparse(A):
             M = (complex(s) if not self.real else float(complex(s).real)) * \
                 scipy.sparse.identity(n, format="csc") - A
-            self.lu = scipy.sparse.linalg.splu(M.tocsc().astype(dt))
+            try:
+                self.lu = scipy.sparse.linalg.splu(M.tocsc().astype(dt))
+            except RuntimeError:
+                raise pole from None
             self.sparse = True
         else:
+            import warnings
             M = (s if not self.real else complex(s).real) * np.eye(n) - A
-            self.lu = scipy.linalg.lu_factor(M.astype(dt))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+                self.lu = scipy.linalg.lu_factor(M.astype(dt))
+            d = np.abs(np.diag(self.lu[0]))
+            if not np.all(np.isfinite(d)) or np.min(d) <= 1e-13 * max(np.max(d), 1e-300):
+                raise pole
             self.sparse = False
 
     def solve(self, b, trans=False):
