@@ -113,6 +113,31 @@ def test_navion_model_following_short_period_reference(navion, navion_trim, navi
     assert ref_info["overshoot"] == pytest.approx(np.exp(-np.pi * 0.8 / np.sqrt(1 - 0.64)), abs=2e-3)
 
 
+def test_navion_bank_angle_and_altitude_trackers_on_the_nonlinear_model(navion, navion_trim,
+                                                                       navion_lin):
+    """LQR tracking with integral action in bank angle (lateral subset, aileron + rudder) and in
+    altitude (u, w, q, theta, altitude with elevator + throttle). Stated specs: 10 deg bank step:
+    overshoot <= 5 %, settling <= 3 s, |sideslip| <= 1 deg; 10 m altitude step: overshoot <= 5 %,
+    settling <= 8 s, airspeed within 2 m/s of trim."""
+    K = lqr_tracking(navion_lin.statespace("lateral"), ["phi"],
+                     Q={"v": 0.25, "p": 1 / (10 * DEG) ** 2, "r": 1 / (5 * DEG) ** 2, "phi": 1 / (5 * DEG) ** 2},
+                     R={"aileron": 1 / (5 * DEG) ** 2, "rudder": 1 / (5 * DEG) ** 2},
+                     Qi={"phi": 1 / (2 * DEG) ** 2})
+    res = simulate_closed_loop(navion, navion_trim, K, 10.0, commands={"phi_cmd": 10 * DEG}, points=201)
+    info = step_info(res.t, res["phi"], final=10 * DEG)
+    assert info["overshoot"] <= 0.05 and info["settling_time"] <= 3.0
+    assert np.max(np.abs(res["beta"])) <= 1 * DEG
+    K = lqr_tracking(navion_lin.statespace(), ["altitude"],
+                     Q={"u": 1.0, "w": 1.0, "q": 1 / (5 * DEG) ** 2, "theta": 1 / (5 * DEG) ** 2,
+                        "altitude": 0.25},
+                     R={"elevator": 1 / (5 * DEG) ** 2, "throttle": 100.0}, Qi={"altitude": 0.25},
+                     states=["u", "w", "q", "theta", "altitude"], inputs=["elevator", "throttle"])
+    res = simulate_closed_loop(navion, navion_trim, K, 20.0, commands={"altitude_cmd": 10.0}, points=201)
+    info = step_info(res.t, res["altitude"], final=10.0)
+    assert info["overshoot"] <= 0.05 and info["settling_time"] <= 8.0
+    assert np.max(np.abs(res["airspeed"] - 53.64)) <= 2.0
+
+
 def _longitudinal_gust_plant(lin):
     """Longitudinal Navion with elevator and vertical-wind inputs, load factor and states as outputs."""
     L = ["u", "w", "q", "theta"]
