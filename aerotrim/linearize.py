@@ -23,17 +23,21 @@ from .modes import modal_analysis
 __all__ = ["Linearization", "linearize", "jacobians"]
 
 
-def jacobians(model):
+def jacobians(model, state_blocks=True):
     """CasADi Function ``(xdot, x, u, p) -> (F_xdot, F_x, F_u, F_p, h_xdot, h_x, h_u, h_p, G, F_w, h_w)``.
 
-    ``F_w`` and ``h_w`` are the Jacobians with respect to the disturbances, at ``w = 0``.
+    ``F_w`` and ``h_w`` are the Jacobians with respect to the disturbances, at ``w = 0``. With
+    ``state_blocks=False`` the two large blocks ``F_xdot`` and ``F_x`` are left out (empty), for
+    models that assemble them faster themselves (:meth:`state_jacobians`, see :func:`linearize`).
     """
-    if "jacobians" not in model._cache:
+    key = "jacobians" if state_blocks else "jacobians_inputs"
+    if key not in model._cache:
         xd, x, u, p = model.xdot, model.x, model.u, model.p
         F = model.residual(xd, x, u, p)
         h = model.outputs_implicit(xd, x, u, p)
         g = model.invariants(x)
-        outs = [ca.jacobian(F, v) for v in (xd, x, u, p)]
+        outs = [ca.jacobian(F, v) if state_blocks or k >= 2 else ca.SX(0, 0)
+                for k, v in enumerate((xd, x, u, p))]
         outs += [ca.jacobian(h, v) for v in (xd, x, u, p)]
         outs.append(ca.jacobian(g, x))
         w = ca.SX.sym("w", model.nw)
@@ -42,10 +46,10 @@ def jacobians(model):
         hw = ca.jacobian(model.outputs_implicit_w(xd, x, u, w, p), w) if model.nw \
             else ca.SX(model.ny, 0)
         outs += [ca.substitute(Fw, w, wz), ca.substitute(hw, w, wz)]
-        model._cache["jacobians"] = ca.Function(
-            "jacobians", [xd, x, u, p], outs, ["xdot", "x", "u", "p"],
+        model._cache[key] = ca.Function(
+            key, [xd, x, u, p], outs, ["xdot", "x", "u", "p"],
             ["F_xdot", "F_x", "F_u", "F_p", "h_xdot", "h_x", "h_u", "h_p", "G", "F_w", "h_w"])
-    return model._cache["jacobians"]
+    return model._cache[key]
 
 
 class Linearization(Record):
@@ -194,8 +198,15 @@ def linearize(model, op, x=None, u=None, p=None, xdot=None):
     if xdot is None:
         xdot = op.xdot if op is not None and hasattr(op, "xdot") else \
             np.array(model.dynamics(x, u, p)).ravel()
-    J = [np.array(v) for v in jacobians(model)(xdot, x, u, p)]
+    # a model may assemble the two large state blocks itself, exactly and faster than the generic
+    # symbolic Jacobian (the strain beam about a static equilibrium: E dx' = A dx); it returns
+    # (F_xdot, F_x) or None where its assembly does not apply
+    hook = getattr(model, "state_jacobians", None)
+    blocks = hook(xdot, x, u, p) if hook is not None else None
+    J = [np.array(v) for v in jacobians(model, state_blocks=blocks is None)(xdot, x, u, p)]
     Fxd, Fx, Fu, Fp, hxd, hx, hu, hp, G, Fw, hw = J
+    if blocks is not None:
+        Fxd, Fx = (np.asarray(b, float) for b in blocks)
     try:
         lu = scipy.linalg.lu_factor(Fxd)
     except (ValueError, np.linalg.LinAlgError):

@@ -39,6 +39,7 @@ loads). The static equilibrium is ``aerotrim.trim(wing, aerotrim.Equilibrium(), 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
@@ -735,6 +736,25 @@ class FlexibleWing(Model):
                              Buffered(fun.map(len(pts), "serial")))
             self._cache_lin = {"strip": funs}
         return self._cache_lin
+
+    def state_jacobians(self, xdot, x, u, p):
+        """``(F_xdot, F_x)`` of the model residual at a static equilibrium, for :func:`aerotrim.linearize`.
+
+        At rest (``xdot = 0``, zero strain rates) the exact blocks are ``E`` and ``-A`` of
+        :meth:`linearize_equilibrium`, assembled from the beam's recursive tangent instead of the
+        generic symbolic Jacobian (about 24 s at 16 elements). Elsewhere None: the generic path.
+        """
+        n = self.structure.n_strains
+        x, u, p = (np.asarray(v, float).ravel() for v in (x, u, p))
+        scale = max(1.0, float(np.max(np.abs(x[:n]), initial=0.0)))
+        if np.max(np.abs(np.asarray(xdot, float)), initial=0.0) > 1e-9 * scale \
+                or np.max(np.abs(x[n:2 * n]), initial=0.0) > 1e-12:
+            return None
+        eps = x[:n]
+        T = self._static()["tangent"]
+        rest = SimpleNamespace(eps=eps, u=u, p=p, h=np.asarray(T.chain.h(eps, self._par(p, "root_angle"))))
+        E, A = self.linearize_equilibrium(rest)
+        return E, -A
 
     def linearize_equilibrium(self, eq):
         """Linearised equations ``E dx' = A dx`` about a static equilibrium (state order of the model).
