@@ -204,6 +204,18 @@ def test_controller_export_round_trip(navion_lin, tmp_path, suffix):
     assert list(back.output_labels) == ["elevator"] and back.reference["speed"] == 53.64
 
 
+def test_controller_read_from_mat_flies_like_the_original(navion, navion_trim, navion_lin, tmp_path):
+    """A loaded controller has no roles stored: its command inputs are those that are not states."""
+    K = _tracker(navion_lin.statespace("longitudinal"))
+    save_statespace(K, tmp_path / "k.mat")
+    back = load_statespace(tmp_path / "k.mat")
+    a = simulate_closed_loop(navion, navion_trim, K, 5.0, commands={"theta_cmd": 2 * DEG}, points=51)
+    b = simulate_closed_loop(navion, navion_trim, back, 5.0, commands={"theta_cmd": 2 * DEG}, points=51)
+    assert np.allclose(a["theta"], b["theta"], atol=1e-10)
+    with pytest.raises(at.InputError, match="command"):
+        simulate_closed_loop(navion, navion_trim, back, 1.0, commands={"phi_cmd": 0.1})
+
+
 # ------------------------------------------------------------------------------ Goland, H-infinity
 def _example():
     spec = importlib.util.spec_from_file_location("goland_flutter_suppression",

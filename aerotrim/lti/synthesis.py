@@ -392,14 +392,11 @@ def close_loop(plant, controller, inputs=None, outputs=None, name="closed_loop")
     import control
     P = with_state_outputs(plant)
     K = controller
-    for y in getattr(K, "measurements", []) or [s for s in K.input_labels]:
-        if y not in P.output_labels and y not in getattr(K, "commands", []):
-            raise InputError("controller input", y, f"a plant output or state ({list(P.output_labels)})")
+    commands = _commands(K, list(P.output_labels))
     driven = list(K.output_labels)
     for u in driven:
         if u not in P.input_labels:
             raise InputError("controller output", u, f"a plant input ({list(P.input_labels)})")
-    commands = list(getattr(K, "commands", []) or [])
     free = [u for u in P.input_labels if u not in driven]
     # a summing junction per driven input keeps external access: plant input = controller + external
     sums = [control.summing_junction(inputs=[f"{u}_ctrl", f"{u}_ext"], output=u, name=f"sum_{u}")
@@ -418,6 +415,19 @@ def close_loop(plant, controller, inputs=None, outputs=None, name="closed_loop")
                                 check_unused=False, warn_duplicate=False)
 
 
+def _commands(K, measurable):
+    """Command inputs of a controller: its ``commands`` attribute, or (a controller read from a
+    file) the inputs that are not measurable plant signals; the rest must be measurable."""
+    cmds = getattr(K, "commands", None)
+    if cmds is None:
+        cmds = [i for i in K.input_labels if i not in measurable]
+    cmds = list(cmds)
+    for y in K.input_labels:
+        if y not in cmds and y not in measurable:
+            raise InputError("controller input", y, f"a plant output or state ({measurable})")
+    return cmds
+
+
 def closed_loop_model(model, op, controller, name=None):
     """The nonlinear model with the (linear) controller's states added, for :func:`aerotrim.simulate`.
 
@@ -433,12 +443,8 @@ def closed_loop_model(model, op, controller, name=None):
     """
     from ..compose import connect
     K = controller
-    cmds = list(getattr(K, "commands", []) or [])
+    cmds = _commands(K, list(model.state_names))
     meas = [s for s in K.input_labels if s not in cmds]
-    for s in meas:
-        if s not in model.state_names:
-            raise InputError("controller measurement", s,
-                             f"a state of model {model.name} ({model.state_names})")
     for u in K.output_labels:
         if u not in model.control_names:
             raise InputError("controller output", u, f"a control of model {model.name}")
@@ -496,9 +502,10 @@ def simulate_closed_loop(model, op, controller, t_final, commands=None, **kw):
     """
     from ..simulate import simulate
     m, start, law = closed_loop_model(model, op, controller)
+    known = _commands(controller, list(model.state_names))
     for c in commands or {}:
-        if c not in getattr(controller, "commands", []):
-            raise InputError("command", c, f"one of {list(getattr(controller, 'commands', []))}")
+        if c not in known:
+            raise InputError("command", c, f"one of {known}")
     law.commands = dict(commands or {})
     return simulate(m, start, t_final, controls=law, **kw)
 
