@@ -81,11 +81,15 @@ def case(E, repeat):
 
 
 def ca_jac(ac, x, u, p):
-    """Exact full-state Jacobian of the explicit dynamics (to compare with central differences)."""
+    """Exact full-state Jacobian of the explicit dynamics, ``-F_xdot^-1 F_x`` from the exact
+    Jacobians of the implicit residual at ``xdot = f(x)`` (to compare with central differences)."""
     import casadi as ca
-    X = ca.MX.sym("x", ac.nx)
-    J = ca.Function("J", [X], [ca.jacobian(ac.dynamics(X, ca.DM(u), ca.DM(p)), X)])
-    return J(x)
+    xd_s, x_s = ca.SX.sym("xd", ac.nx), ca.SX.sym("x", ac.nx)
+    r = ac.residual(xd_s, x_s, ca.DM(u), ca.DM(p))
+    J = ca.Function("J", [xd_s, x_s], [ca.jacobian(r, xd_s), ca.jacobian(r, x_s)])
+    xd = np.asarray(ac.dynamics(x, u, p)).ravel()
+    Fxd, Fx = (np.asarray(M, float) for M in J(xd, x))
+    return -np.linalg.solve(Fxd, Fx)
 
 
 def main():
