@@ -122,10 +122,11 @@ def plot_vg(results, path):
     plt.close(fig)
 
 
-def run(out):
+def run(out, built=None):
+    """The whole pipeline; ``built`` = ``(wing, model)`` from :func:`build` to skip the fit."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    wing, model = build()
+    wing, model = build() if built is None else built
     full = plant(wing, model, DESIGN_SPEED)
     rom = balanced_truncation(full, 10, reference={"speed": DESIGN_SPEED, "density": wing.density})
     print(rom)

@@ -272,10 +272,9 @@ def test_goland_hinf_time_response_within_limits_and_decays(goland_design):
     assert np.max(np.abs(y[t > 2.5])) > 10 * 0.01
 
 
-def test_goland_flutter_suppression_example_runs(tmp_path):
-    pytest.importorskip("slycot", reason="H-infinity synthesis needs the optional slycot (test extra)")
-    ex = _example()
-    summary = ex.run(tmp_path)
+def test_goland_flutter_suppression_example_runs(goland_design, tmp_path):
+    ex, wing, model = goland_design[:3]
+    summary = ex.run(tmp_path, built=(wing, model))          # the fit of the fixture is reused
     assert (tmp_path / "goland_vg_closed_loop.png").stat().st_size > 10_000
     assert load_statespace(tmp_path / "goland_hinf.mat").nstates == summary["controller_states"]
     assert max(summary["max_real_closed"].values()) < 0 < max(summary["max_real_open"].values())

@@ -269,6 +269,15 @@ def _peak(fun, grid, refine=True, top=6):
     return best, wbest
 
 
+def _small_blas(n):
+    """Single-threaded BLAS for small dense work (many tiny solves are slower threaded)."""
+    from contextlib import nullcontext
+    if n > 400:
+        return nullcontext()
+    from threadpoolctl import threadpool_limits
+    return threadpool_limits(1)
+
+
 def hinf_norm(model, omega=None, refine=True):
     """Measured peak gain ``(max sigma_max(G(i omega)), omega_peak)`` on the imaginary axis.
 
@@ -278,7 +287,8 @@ def hinf_norm(model, omega=None, refine=True):
     """
     A, B, C, D = as_statespace(model)[:4]
     R = _Resolvent(A, B, C, D)
-    return _peak(lambda w: _sigma_max(R(1j * w)), _grid(_poles(A), omega), refine)
+    with _small_blas(A.shape[0]):
+        return _peak(lambda w: _sigma_max(R(1j * w)), _grid(_poles(A), omega), refine)
 
 
 def hinf_error(full, rom, omega=None, refine=True):
@@ -286,8 +296,9 @@ def hinf_error(full, rom, omega=None, refine=True):
     A, B, C, D = as_statespace(full)[:4]
     Ar, Br, Cr, Dr = as_statespace(rom)[:4]
     R, Rr = _Resolvent(A, B, C, D), _Resolvent(Ar, Br, Cr, Dr)
-    poles = np.concatenate([_poles(A), _poles(Ar)])
-    return _peak(lambda w: _sigma_max(R(1j * w) - Rr(1j * w)), _grid(poles, omega), refine)
+    with _small_blas(A.shape[0]):
+        poles = np.concatenate([_poles(A), _poles(Ar)])
+        return _peak(lambda w: _sigma_max(R(1j * w) - Rr(1j * w)), _grid(poles, omega), refine)
 
 
 # ---------------------------------------------------------------------------------- the result

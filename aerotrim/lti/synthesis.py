@@ -360,8 +360,11 @@ def mixed_sensitivity(plant, W1, W2=None, W3=None, *, measurement=None, control_
             return control.ss([], [], [], np.atleast_2d(float(W)))
         return control.ss(W)
     import warnings
+    from threadpoolctl import threadpool_limits
     try:
-        with warnings.catch_warnings():      # python-control's augw still calls its deprecated connect()
+        # python-control's augw still calls its deprecated connect(); slycot's many small LAPACK
+        # calls run ~7x slower with threaded BLAS on a loaded machine (measured 7.4 s vs 1.1 s)
+        with warnings.catch_warnings(), threadpool_limits(1):
             warnings.simplefilter("ignore", FutureWarning)
             Km, CL, info = control.mixsyn(G, as_ss(W1), as_ss(W2), as_ss(W3))
     except ImportError as exc:
