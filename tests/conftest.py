@@ -3,6 +3,16 @@ import os
 import pytest
 
 os.environ.setdefault("MPLBACKEND", "Agg")
+# One BLAS thread for the tests and the commands they start: the linear algebra here is small and
+# dense, and multithreaded OpenBLAS spin-waits on a loaded machine (a 12 x 12 LU took ~5 ms instead of
+# microseconds), which made the suite 5-10x slower under load without changing a result.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+try:   # numpy may already be loaded by a plugin: limit its pools too
+    from threadpoolctl import threadpool_limits
+    threadpool_limits(1)
+except ImportError:
+    pass
 
 
 @pytest.fixture(scope="session")
