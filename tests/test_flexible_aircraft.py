@@ -89,3 +89,17 @@ def test_steady_trim_is_square_and_holds(helios):
     rest = [i for i in range(helios.nx) if i not in moving]
     assert np.max(np.abs(xdot[rest])) < 1e-8
     assert xdot[helios.state_index("north")] == pytest.approx(12.192, rel=1e-9)
+
+
+def test_plain_at_trim_finds_the_same_steady_trim(helios):
+    """``at.trim(model, at.LevelFlight(...))`` works unchanged: the model's ``rate_<state>``
+    operating limits (+-1e-9) make Ipopt hold the elastic part steady, and the result equals the
+    square Newton trim of :func:`aerotrim.aircraft.flexible.trim` (72 kg, REFERENCES.md table)."""
+    plain = at.trim(helios, LEVEL, parameters={"payload": 72.0})
+    newton = trim(helios, LEVEL, parameters={"payload": 72.0})
+    assert plain.solver == "ipopt" and newton.solver.startswith("newton")
+    assert plain.outputs["alpha"] == pytest.approx(newton.outputs["alpha"], abs=1e-8)
+    assert plain.controls["flap"] == pytest.approx(newton.controls["flap"], abs=1e-8)
+    xdot = np.asarray(helios.dynamics(plain.x, plain.u, plain.p)).ravel()
+    assert np.max(np.abs(xdot[[helios.state_index(s) for s in helios.elastic_states]])) < 1e-9
+    assert np.degrees(plain.outputs["alpha"]) == pytest.approx(3.53, abs=0.3)

@@ -56,9 +56,15 @@ forces), ``model.flight`` a :class:`~aerotrim.aircraft.rigid_body.FlightSignals`
 the first element of the first member) and ``total_mass`` (kg).
 
 Steady flight: at.trim's flight conditions hold the body equations steady; the elastic and inflow
-states also need ``der = 0``. :func:`trim` and :func:`trim_payload` (this module) add those
-equations (:meth:`FlexibleAircraft.steady_equations`) as one vector user equation on the cached
-trim structure and otherwise call :class:`aerotrim.trim.TrimProblem` unchanged.
+states also need ``der = 0``. The model publishes ``rate_<state>`` (the derivative of every strain,
+strain rate and inflow state) with operating limits +-1e-9, which trim imposes, so a plain
+``at.trim(aircraft, at.LevelFlight(...))`` finds the steady trim (by Ipopt, the problem not being
+square). :func:`trim` and :func:`trim_payload` (this module) add the same as equations
+(:meth:`FlexibleAircraft.steady_equations`, one vector user equation on the cached trim structure),
+making the system square for the compiled Newton of :class:`aerotrim.trim.TrimProblem`.
+
+Equation rows are scaled (strain rows by ``1/K_ii``, body rows by ``1/m``) so that the absolute
+trim tolerance means the same in every row; solutions and linearisations are unaffected.
 """
 
 from __future__ import annotations
@@ -83,6 +89,8 @@ __all__ = ["FlexibleAircraft", "RigidPart", "Engine", "ControlGroup", "trim", "t
            "aircraft_modes", "phugoid", "phugoid_onset"]
 
 _KIND = ("ext", "twist", "flap", "chord")
+#: operating limit on the rate of every elastic and inflow state in a trim (see ``steady_limits``)
+STEADY_TOL = 1e-9
 
 
 @dataclass
@@ -242,11 +250,16 @@ class FlexibleAircraft(Model):
     tip_member : str or None
         Member whose last node is "the tip" (default: the last right-side member).
     name, description : str
+    steady_limits : bool
+        Publish ``rate_<state>`` = d/dt of every strain, strain rate and inflow state with the
+        operating limits +-:data:`STEADY_TOL`, so that a plain ``at.trim`` (whose flight
+        conditions hold only the body equations steady) finds the steady trim (by Ipopt);
+        :func:`trim` adds the same as equations and solves the square system by Newton.
     """
 
     def __init__(self, structure, aero=None, rigid_parts=(), engines=(), control_groups=None,
                  body=None, payload=0.0, attitude="quaternion", gravity=G0, speed_scale=10.0,
-                 tip_member=None, name="flexible_aircraft", description=""):
+                 tip_member=None, name="flexible_aircraft", description="", steady_limits=True):
         super().__init__(name, description)
         if attitude not in ("euler", "quaternion"):
             raise InputError("attitude", attitude, "'euler' or 'quaternion'")
@@ -275,10 +288,10 @@ class FlexibleAircraft(Model):
         self.tip_member = tip_member or (right[-1] if right else st.members[-1].name)
         st.member_index(self.tip_member)
         self.attitude = attitude
-        self._build(body, payload, gravity, speed_scale)
+        self._build(body, payload, gravity, speed_scale, steady_limits)
 
     # ------------------------------------------------------------------ model assembly
-    def _build(self, body, payload, gravity, speed_scale):
+    def _build(self, body, payload, gravity, speed_scale, steady_limits):
         st = self.structure
         n = st.n_strains
         P = st.n_points
@@ -586,6 +599,15 @@ class FlexibleAircraft(Model):
         self._steady_index = [self.state_index(s) for s in
                               self.strain_names + [s + "_dot" for s in self.strain_names]
                               + self.inflow_names]
+        if steady_limits:
+            # at.trim's flight conditions hold only the body equations steady; these operating
+            # limits (which trim imposes as inequalities, simulation and optimal control do not)
+            # make a plain at.trim(aircraft, LevelFlight(...)) hold the elastic part steady too
+            for i in self._steady_index:
+                nm = self.state_names[i]
+                self.output(f"rate_{nm}", self.der(nm), self.states[i].unit + "/s",
+                            f"d/dt {nm} (trim limit +-{STEADY_TOL:g})", lower=-STEADY_TOL,
+                            upper=STEADY_TOL)
 
     # ------------------------------------------------------------------ helpers
     @property
