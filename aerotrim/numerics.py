@@ -53,7 +53,7 @@ class NewtonResult:
     message : str
         Empty when converged, else why not (divergence, singular Jacobian, NaN, iteration limit).
     extra : list of ndarray
-        The ``extra`` expressions of :class:`SquareNewton` at ``z`` (full Newton only).
+        The ``extra`` expressions of :class:`SquareNewton` at ``z`` (at a converged root).
     """
 
     z: np.ndarray
@@ -175,7 +175,8 @@ class SquareNewton:
             if not math.isfinite(norm):
                 return NewtonResult(z, g, it, n_jac, False, f"NaN/inf residual after {it} iterations")
             if norm <= tol:
-                return NewtonResult(z, g, it, n_jac, True)
+                extra = self._g_extra(z, theta)[1:] if self._g_extra is not self._g else []
+                return NewtonResult(z, g, it, n_jac, True, "", list(extra))
             if it >= max_iter:
                 worst = int(np.argmax(np.abs(g)))
                 return NewtonResult(z, g, it, n_jac, False,

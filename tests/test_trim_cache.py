@@ -237,3 +237,19 @@ def test_sweep_leaves_a_model_with_its_own_trim_solver_to_it():
     ops = trim_sweep(m, [at.LevelFlight(speed=v) for v in (50.0, 51.0, 52.0)])
     assert calls == [50.0, 51.0, 52.0]
     assert all(op.max_residual < 1e-10 for op in ops)
+
+
+def test_damped_newton_returns_the_bound_checks_at_its_root():
+    """The line-search Newton (fallback when full steps fail) gives the same bound/limit check
+    values as the full Newton, so at.trim can accept or reject its root (it returned None before)."""
+    import numpy as np
+    from aerotrim.trim import TrimProblem
+    ac = at.load("navion")
+    tp = TrimProblem(ac, at.LevelFlight(speed=53.64))
+    comp, theta = tp._structure(), None
+    theta = tp._theta(comp)
+    z0 = np.minimum(np.maximum(tp._initial([])[comp.free_idx], comp.lbf), comp.ubf)
+    full, damped = comp.newton.solve(z0, theta, 1e-10), comp.newton.solve_damped(z0, theta, 1e-10)
+    assert full.converged and damped.converged
+    assert len(damped.extra) == len(full.extra) == 2
+    assert float(np.asarray(damped.extra[1]).ravel()[0]) <= 0.0
