@@ -129,7 +129,12 @@ class Climb(Condition):
 
     def _base(self, model):
         f = _flight(model)
+        # steady: every state derivative zero but those of the kinematic states (position,
+        # altitude, attitude), so the strains and inflow of a flexible aircraft are steady too
+        kinematic = set(f.kinematic_states)
         t = {f"der_{s}": ("der", s, 0.0) for s in f.body_dynamics}
+        t.update({f"der_{s}": ("der", s, 0.0) for s in model.state_names
+                  if s not in kinematic and f"der_{s}" not in t})
         t[f.airspeed] = ("output", f.airspeed, float(self.speed))
         t[f.beta] = ("output", f.beta, 0.0)
         t[f.phi_dot] = ("output", f.phi_dot, 0.0)

@@ -92,14 +92,14 @@ def test_steady_trim_is_square_and_holds(helios):
 
 
 def test_plain_at_trim_finds_the_same_steady_trim(helios):
-    """``at.trim(model, at.LevelFlight(...))`` works unchanged: the model's ``rate_<state>``
-    operating limits (+-1e-9) make Ipopt hold the elastic part steady, and the result equals the
-    square Newton trim of :func:`aerotrim.aircraft.flexible.trim` (72 kg, REFERENCES.md table)."""
+    """``at.trim(model, at.LevelFlight(...))`` works unchanged: the flight condition holds every
+    non-kinematic state steady (strains, strain rates, inflow too), so the plain trim is the square
+    Newton problem, and it equals Ipopt's solution of the same equations (72 kg, REFERENCES.md)."""
     plain = at.trim(helios, LEVEL, parameters={"payload": 72.0})
-    newton = trim(helios, LEVEL, parameters={"payload": 72.0})
-    assert plain.solver == "ipopt" and newton.solver.startswith("newton")
-    assert plain.outputs["alpha"] == pytest.approx(newton.outputs["alpha"], abs=1e-8)
-    assert plain.controls["flap"] == pytest.approx(newton.controls["flap"], abs=1e-8)
+    ipopt = trim(helios, LEVEL, parameters={"payload": 72.0}, method="ipopt")
+    assert plain.solver.startswith("newton") and ipopt.solver == "ipopt"
+    assert plain.outputs["alpha"] == pytest.approx(ipopt.outputs["alpha"], abs=1e-8)
+    assert plain.controls["flap"] == pytest.approx(ipopt.controls["flap"], abs=1e-8)
     xdot = np.asarray(helios.dynamics(plain.x, plain.u, plain.p)).ravel()
     assert np.max(np.abs(xdot[[helios.state_index(s) for s in helios.elastic_states]])) < 1e-9
     assert np.degrees(plain.outputs["alpha"]) == pytest.approx(3.53, abs=0.3)

@@ -55,13 +55,13 @@ forces), ``model.flight`` a :class:`~aerotrim.aircraft.rigid_body.FlightSignals`
 (m, upward tip displacement from the undeformed shape), ``root_bending`` (N m, flatwise moment of
 the first element of the first member) and ``total_mass`` (kg).
 
-Steady flight: at.trim's flight conditions hold the body equations steady; the elastic and inflow
-states also need ``der = 0``. The model publishes ``rate_<state>`` (the derivative of every strain,
-strain rate and inflow state) with operating limits +-1e-9, which trim imposes, so a plain
-``at.trim(aircraft, at.LevelFlight(...))`` finds the steady trim (by Ipopt, the problem not being
-square). :func:`trim` and :func:`trim_payload` (this module) add the same as equations
-(:meth:`FlexibleAircraft.steady_equations`, one vector user equation on the cached trim structure),
-making the system square for the compiled Newton of :class:`aerotrim.trim.TrimProblem`.
+Steady flight: at.trim's flight conditions hold every state steady (``der = 0``) except the
+kinematic ones (position, altitude, attitude; :attr:`FlightSignals.kinematic_states`), so the
+strains, strain rates and inflow states are steady too and ``at.trim(aircraft, at.LevelFlight(...))``
+is a square problem for the compiled Newton of :class:`aerotrim.trim.TrimProblem`. The model also
+publishes ``rate_<state>`` (the derivative of every strain, strain rate and inflow state) with ``steady_limits=True``.
+:func:`trim` and :func:`trim_payload` (this module) are that trim and its continuation
+along the payload.
 
 Equation rows are scaled (strain rows by ``1/K_ii``, body rows by ``1/m``) so that the absolute
 trim tolerance means the same in every row; solutions and linearisations are unaffected.
@@ -251,15 +251,14 @@ class FlexibleAircraft(Model):
         Member whose last node is "the tip" (default: the last right-side member).
     name, description : str
     steady_limits : bool
-        Publish ``rate_<state>`` = d/dt of every strain, strain rate and inflow state with the
-        operating limits +-:data:`STEADY_TOL`, so that a plain ``at.trim`` (whose flight
-        conditions hold only the body equations steady) finds the steady trim (by Ipopt);
-        :func:`trim` adds the same as equations and solves the square system by Newton.
+        Also publish ``rate_<state>`` = d/dt of every strain, strain rate and inflow state with
+        the operating limits +-:data:`STEADY_TOL` (default off: the flight conditions already hold
+        those states steady; the limits are then redundant inequality checks in a trim).
     """
 
     def __init__(self, structure, aero=None, rigid_parts=(), engines=(), control_groups=None,
                  body=None, payload=0.0, attitude="quaternion", gravity=G0, speed_scale=10.0,
-                 tip_member=None, name="flexible_aircraft", description="", steady_limits=True):
+                 tip_member=None, name="flexible_aircraft", description="", steady_limits=False):
         super().__init__(name, description)
         if attitude not in ("euler", "quaternion"):
             raise InputError("attitude", attitude, "'euler' or 'quaternion'")
@@ -600,9 +599,8 @@ class FlexibleAircraft(Model):
                               self.strain_names + [s + "_dot" for s in self.strain_names]
                               + self.inflow_names]
         if steady_limits:
-            # at.trim's flight conditions hold only the body equations steady; these operating
-            # limits (which trim imposes as inequalities, simulation and optimal control do not)
-            # make a plain at.trim(aircraft, LevelFlight(...)) hold the elastic part steady too
+            # redundant checks of the steady trim (trim imposes them as inequalities; simulation
+            # and optimal control do not)
             for i in self._steady_index:
                 nm = self.state_names[i]
                 self.output(f"rate_{nm}", self.der(nm), self.states[i].unit + "/s",
@@ -653,9 +651,8 @@ class FlexibleAircraft(Model):
 # ---------------------------------------------------------------------- steady flight
 def trim(aircraft, condition, *, fix=None, free=None, constraints=None, guess=None,
          parameters=None, tol=1e-10, options=None, method="auto"):
-    """:func:`aerotrim.trim` of a :class:`FlexibleAircraft` with its elastic and inflow states held
-    steady (``der = 0``) as well: the same cached :class:`aerotrim.trim.TrimProblem`, with
-    :meth:`FlexibleAircraft.steady_equations` as one vector user equation ``elastic_steady``."""
+    """:func:`aerotrim.trim` of a :class:`FlexibleAircraft` (the flight condition holds its elastic
+    and inflow states steady as well), on the same cached :class:`aerotrim.trim.TrimProblem`."""
     from ..trim import TrimProblem, TrimResult
     tp = TrimProblem(aircraft, condition, parameters)
     for k, v in (fix or {}).items():
@@ -664,19 +661,11 @@ def trim(aircraft, condition, *, fix=None, free=None, constraints=None, guess=No
         tp.free(k)
     for k, v in (constraints or {}).items():
         tp.subject_to(k, v)
-    tp.subject_to("elastic_steady", expr=aircraft.steady_equations)
     if isinstance(guess, TrimResult):
         tp.warm_start(guess)
     elif guess:
         tp.guess(**guess)
-    try:
-        return tp.solve(tol=tol, options=options, method=method)
-    except TypeError:
-        # aerotrim.trim reads NewtonResult.extra, which the damped Newton does not set, when the
-        # full Newton fails and the damped one converges: take Ipopt from the same start instead
-        if method == "newton":
-            raise
-        return tp.solve(tol=tol, options=options, method="ipopt")
+    return tp.solve(tol=tol, options=options, method=method)
 
 
 def trim_payload(aircraft, condition, payloads, *, guess=None, parameters=None, predictor=True,

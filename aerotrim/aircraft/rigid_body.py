@@ -82,6 +82,12 @@ class FlightSignals:
         return self.velocity + self.rates
 
     @property
+    def kinematic_states(self):
+        """States a steady flight condition does not hold steady: position, altitude, attitude."""
+        attitude = ("q0", "q1", "q2", "q3") if self.attitude == "quaternion" else ("phi", "theta", "psi")
+        return self.position + (self.altitude,) + attitude
+
+    @property
     def summary_outputs(self):
         """Outputs a trim table prints for a flight condition."""
         return (self.airspeed, self.alpha, self.beta, self.gamma, self.load_factor, self.psi_dot)
