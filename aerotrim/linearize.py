@@ -207,22 +207,72 @@ def linearize(model, op, x=None, u=None, p=None, xdot=None):
     Fxd, Fx, Fu, Fp, hxd, hx, hu, hp, G, Fw, hw = J
     if blocks is not None:
         Fxd, Fx = (np.asarray(b, float) for b in blocks)
-    try:
+    nx = model.nx
+    Fw = Fw.reshape(nx, model.nw)
+    hw = hw.reshape(model.ny, model.nw)
+    G = G.reshape(-1, nx)
+    dif, alg = _differential_states(Fxd, model)
+    if alg:
+        # descriptor form (index 1): states whose derivative appears nowhere (a massless node, inertia
+        # lumped elsewhere) are algebraic; the rows of F that carry no derivative determine them,
+        # dx_a = S [dx_d; du; dp; dw], and the differential rows give the regular model on dx_d
+        Q, _ = scipy.linalg.qr(Fxd[:, dif])
+        Q1, Q2 = Q[:, :len(dif)], Q[:, len(dif):]
+        Ma = Q2.T @ Fx[:, alg]
+        if np.linalg.matrix_rank(Ma) < len(alg):
+            raise InputError("model", model.name, "a descriptor system of index 1 (the algebraic "
+                             "equations must determine the algebraic states "
+                             f"{[model.state_names[i] for i in alg]})")
+        rest = np.hstack([Fx[:, dif], Fu, Fp, Fw])
+        S = -np.linalg.solve(Ma, Q2.T @ rest)
+        eff = rest + Fx[:, alg] @ S                      # F's sensitivities with dx_a eliminated
+        if np.abs(hxd[:, alg]).max(initial=0.0) > 0.0:
+            raise InputError("model", model.name, "outputs that do not use the derivatives of the "
+                             f"algebraic states {[model.state_names[i] for i in alg]}")
+        lu = scipy.linalg.lu_factor(Q1.T @ Fxd[:, dif])
+        nd, nu, npar = len(dif), model.nu, model.npar
+        blocks = -scipy.linalg.lu_solve(lu, Q1.T @ eff)
+        A, B, Bp, Bw = np.split(blocks, np.cumsum([nd, nu, npar]), axis=1)
+        Sx, Su, Sp, Sw = np.split(S, np.cumsum([nd, nu, npar]), axis=1)
+        hxa = hx[:, alg]
+        C = hx[:, dif] + hxa @ Sx + hxd[:, dif] @ A
+        D = hu + hxa @ Su + hxd[:, dif] @ B
+        Dp = hp + hxa @ Sp + hxd[:, dif] @ Bp
+        Dw = hw + hxa @ Sw + hxd[:, dif] @ Bw
+        G = G[:, dif] + G[:, alg] @ Sx
+        sub = dif
+    else:
         lu = scipy.linalg.lu_factor(Fxd)
-    except (ValueError, np.linalg.LinAlgError):
-        raise InputError("model", model.name, "equations solvable for the state derivatives "
-                         "(dF/dxdot singular)") from None
-    A = -scipy.linalg.lu_solve(lu, Fx)
-    B = -scipy.linalg.lu_solve(lu, Fu)
-    Bp = -scipy.linalg.lu_solve(lu, Fp)
-    C = hx + hxd @ A
-    D = hu + hxd @ B
-    Dp = hp + hxd @ Bp
-    Bw = -scipy.linalg.lu_solve(lu, Fw.reshape(model.nx, model.nw))
-    Dw = hw.reshape(model.ny, model.nw) + hxd @ Bw
-    T, keep, dep = _invariant_reduction(G.reshape(-1, model.nx), model.nx)
-    P = np.zeros((len(keep), model.nx))
+        A = -scipy.linalg.lu_solve(lu, Fx)
+        B = -scipy.linalg.lu_solve(lu, Fu)
+        Bp = -scipy.linalg.lu_solve(lu, Fp)
+        Bw = -scipy.linalg.lu_solve(lu, Fw)
+        C = hx + hxd @ A
+        D = hu + hxd @ B
+        Dp = hp + hxd @ Bp
+        Dw = hw + hxd @ Bw
+        sub = list(range(nx))
+    T, keep, dep = _invariant_reduction(G, len(sub))
+    P = np.zeros((len(keep), len(sub)))
     P[range(len(keep)), keep] = 1.0
-    names = [model.state_names[i] for i in keep]
-    return Linearization(model, op, P @ A @ T, P @ B, C @ T, D, P @ Bp, Dp, names,
-                         [model.state_names[i] for i in dep], Bw=P @ Bw, Dw=Dw)
+    names = [model.state_names[sub[i]] for i in keep]
+    eliminated = [model.state_names[sub[i]] for i in dep] + [model.state_names[i] for i in alg]
+    return Linearization(model, op, P @ A @ T, P @ B, C @ T, D, P @ Bp, Dp, names, eliminated,
+                         Bw=P @ Bw, Dw=Dw)
+
+
+def _differential_states(Fxd, model):
+    """``(differential, algebraic)`` state indices: a state is algebraic when its derivative appears
+    in no equation (a zero column of ``dF/dxdot``). Any other singularity of ``dF/dxdot`` is an
+    error naming it."""
+    nx = Fxd.shape[0]
+    col = np.abs(Fxd).max(axis=0) if nx else np.zeros(0)
+    tol = 1e-13 * max(float(col.max(initial=0.0)), 1.0)
+    alg = [i for i in range(nx) if col[i] <= tol]
+    dif = [i for i in range(nx) if col[i] > tol]
+    if dif:
+        sv = np.linalg.svd(Fxd[:, dif], compute_uv=False)
+        if sv[-1] <= 1e-12 * sv[0]:
+            raise InputError("model", model.name, "equations solvable for the state derivatives "
+                             "(dF/dxdot singular beyond states whose derivative appears nowhere)")
+    return dif, alg

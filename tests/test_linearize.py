@@ -97,3 +97,25 @@ def test_eigenvector_table_is_normalised_to_the_largest_component(navion, navion
     assert comps[0][0] == "v"   # the dutch roll is sideslip-dominated
     assert m.period == pytest.approx(2 * np.pi / m.eigenvalue.imag)
     assert m.time_to_half == pytest.approx(np.log(2) / -m.eigenvalue.real)
+
+
+def test_descriptor_form_eliminates_a_massless_node_exactly():
+    """Two springs in series with a massless node between them (its derivative appears in no
+    equation: a singular dF/dxdot). The linearisation eliminates the node and gives the series
+    stiffness k1 k2 / (k1 + k2): omega^2 = k1 k2 / ((k1 + k2) m), node at k1 / (k1 + k2) x1."""
+    k1, k2, mass = 3.0, 6.0, 2.0
+    m = at.Model("series_springs")
+    x1, v1 = m.state("x1", "m"), m.state("v1", "m/s")
+    x2 = m.state("x2", "m", "massless node")
+    F = m.control("F", "N")
+    m.set_der(x1, v1)
+    m.set_der(v1, (F - k1 * (x1 - x2)) / mass)
+    m.set_implicit([x2], [k1 * (x1 - x2) - k2 * x2])
+    m.output("node", x2, "m")
+    z = np.zeros(3)
+    lin = at.linearize(m, None, x=z, u=[0.0], p=[], xdot=z)
+    assert lin.state_names == ["x1", "v1"] and lin.eliminated == ["x2"]
+    omega2 = k1 * k2 / ((k1 + k2) * mass)
+    assert np.sort(np.abs(lin.eigenvalues.imag)) == pytest.approx([omega2 ** 0.5] * 2, rel=1e-12)
+    assert lin.C[0] == pytest.approx([k1 / (k1 + k2), 0.0], abs=1e-14)
+    assert lin.B[:, 0] == pytest.approx([0.0, 1 / mass], abs=1e-14)
