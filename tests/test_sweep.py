@@ -305,3 +305,18 @@ def test_patil_sigma_builtin_at_sigma_one_matches_patil(tmp_path):
     assert vf == pytest.approx(32.21, rel=0.01) and vd == pytest.approx(37.29, rel=0.01)
     # EI and GJ both scale with sigma: the stiffness matrix scales, speeds go as sqrt(sigma)
     assert res.value("divergence_speed", sigma=2.0) == pytest.approx(vd * math.sqrt(2.0), rel=1e-6)
+
+
+def test_a_pool_kept_open_for_several_runs_writes_each_case_once_per_store(tmp_path):
+    """Rows a worker sends as cases finish are tagged with their run: a pool reused for the next
+    run must not write a late row of the previous one (found by benchmarks/sweep.py: 201 rows for
+    200 cases)."""
+    ex = ProcessPool(2)
+    try:
+        for k in range(3):
+            res = Sweep(navion_study(batch=2)).run(store=tmp_path / f"s{k}.sqlite", executor=ex,
+                                                   progress=False)
+            assert len(res.ok) == 8
+            assert Store(tmp_path / f"s{k}.sqlite").count() == 8
+    finally:
+        ex.close()

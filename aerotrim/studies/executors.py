@@ -31,6 +31,7 @@ import os
 import signal
 import sys
 import time
+import uuid
 
 from ..errors import InputError
 from .pipeline import run_batch
@@ -81,10 +82,13 @@ def _noop():
     return os.getpid()
 
 
-def _pool_batch(spec_json, batch, functions):
-    """A pool task: :func:`run_batch`, each row also sent to the parent as its case finishes."""
+def _pool_batch(spec_json, batch, functions, token=None):
+    """A pool task: :func:`run_batch`, each row also sent to the parent as its case finishes,
+    tagged ``(token, row)`` with the run's token (a pool kept open for another run must not take a
+    late row of an earlier one)."""
     q = _ROWS["queue"]
-    return run_batch(spec_json, batch, None if q is None else q.put, functions)
+    return run_batch(spec_json, batch, None if q is None else (lambda row: q.put((token, row))),
+                     functions)
 
 
 class ProcessPool:
@@ -97,6 +101,7 @@ class ProcessPool:
         self.pool = None
         self.startup_time = 0.0
         self.restarts = 0
+        self._token = None          # this run's tag on the rows the workers send
 
     def _context(self):
         if sys.platform.startswith("linux"):
@@ -155,16 +160,19 @@ class ProcessPool:
                 os.unlink(path)
 
     def _drain(self, on_row):
-        """Write the rows the workers sent so far (each case as it finished)."""
+        """Write the rows the workers sent so far in this run (each case as it finished); rows of
+        an earlier run that arrived late are dropped (its batch results carried them)."""
         q = getattr(self, "queue", None)
         while q is not None:
             try:
-                row = q.get_nowait()
+                token, row = q.get_nowait()
             except Exception:  # noqa: BLE001 - queue.Empty, or a queue broken by a killed worker
                 return
-            on_row(row)
+            if token == self._token:
+                on_row(row)
 
     def _run(self, spec_json, batches, on_row, on_batch, path):
+        self._token = uuid.uuid4().hex
         tries = {}
         queue = list(batches)
         pending = {}
@@ -190,7 +198,7 @@ class ProcessPool:
         try:
             while queue or pending:
                 for b in queue:
-                    pending[self.pool.submit(_pool_batch, spec_json, b, path)] = b
+                    pending[self.pool.submit(_pool_batch, spec_json, b, path, self._token)] = b
                 queue = []
                 done, _ = cf.wait(list(pending), timeout=0.05, return_when=cf.FIRST_COMPLETED)
                 self._drain(row_sent)
