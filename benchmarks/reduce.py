@@ -16,8 +16,8 @@ the general minimum-state left problem instead, which takes minutes at 40 modes.
 
     python benchmarks/reduce.py [--sizes 500 2000 5000] [--balanced-max 2000] [--repeats 3]
 
-Measured (2 cores, load ~5, 2 BLAS threads; both methods reach 1 % with the flutter pair at
-9.88 +- 65.38i 1/s kept): 511 states: balanced 6 states 0.61 % in 2.64 s (median of 3), Krylov
+Measured (2 cores, load ~5, 2 BLAS threads; the model's flutter pair is 9.88 +- 65.38i 1/s at every
+size, balanced truncation keeps it exactly; the Krylov ROMs' poles were not checked here): 511 states: balanced 6 states 0.61 % in 2.64 s (median of 3), Krylov
 8 states 0.58 % in 0.021 s (126x); 1023: 42.2 s vs 0.27 s (157x); 2021: 644 s (one run) vs 1.0 s
 (647x); 5153: Krylov 8 states 0.52 % in 1.34 s, balanced not run (dense O(n^3), estimated > 2 h
 here); building the model and the reference response took 23 min at 5153 states.
