@@ -143,3 +143,17 @@ def test_mode_table_prints_a_dash_for_neutral_damping_and_a_legend():
     row = next(line for line in text.splitlines() if line.startswith("neutral north"))
     assert row.split()[5] == "-"                      # name, name, re, im, omega_n, zeta
     assert "magnitudes:" in lin.modes.by_name("phugoid").table(legend=True)
+
+
+def test_linearize_writes_a_mat_file_with_the_signal_names(tmp_path):
+    """``aerotrim linearize ... --out model.mat``: A, B, C, D and the names, readable by MATLAB
+    (scipy.io.loadmat here)."""
+    import scipy.io
+    from aerotrim.cli import main
+    out = tmp_path / "navion.mat"
+    assert main(["linearize", "navion", "--speed", "53.64", "--altitude", "0", "--out",
+                 str(out)]) == 0
+    d = scipy.io.loadmat(out)
+    assert d["A"].shape == (12, 12) and d["B"].shape == (12, 4)
+    names = [str(np.ravel(n)[0]).strip() for n in np.ravel(d["state_names"])]
+    assert names[:3] == ["u", "v", "w"]

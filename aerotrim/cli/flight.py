@@ -121,7 +121,7 @@ def cmd_linearize(args):
     """Run ``aerotrim linearize`` (the ``--out`` file is checked before trimming)."""
     import aerotrim as at
     from aerotrim.cli import emit_json
-    out = out_file(args, "out", "--out", suffixes=(".npz",))
+    out = out_file(args, "out", "--out", suffixes=(".npz", ".mat"))
     model = _model(args)
     op = at.trim(model, condition_from_args(args))
     lin = at.linearize(model, op)
