@@ -46,6 +46,8 @@ def _find(parts, text, kinds, what, exclude=None):
     cand = range(len(parts)) if i is None else [i]
     hits = [(j, k, name) for j in cand if j != exclude for k in kinds
             if name in parts[j]._positions[k]]
+    # a part that publishes a state also as an output (Euler angles) means one signal: the state
+    hits = [h for h in hits if not (h[1] == "output" and (h[0], "state", name) in hits)]
     if not hits:
         raise InputError(f"connection {what}", text,
                          f"a {' or '.join(kinds)} of a part ({', '.join(m.name for m in parts)})")

@@ -108,3 +108,18 @@ def test_rigid_body_with_the_reference_point_off_the_cg_moves_the_cg_like_a_part
     xd = np.array(body.dynamics(x, u, body.parameter_values)).ravel()
     assert np.allclose(xd[:3], F / 100.0, atol=1e-12)
     assert np.allclose(xd[3:6], 0.0, atol=1e-12)
+
+
+def test_a_state_published_also_as_an_output_is_one_source():
+    """The rigid body's Euler angles are states and outputs of the same name: connecting to
+    ``theta`` takes the state, without asking to qualify it."""
+    body = rigid_body("body", mass=100.0, Ixx=10.0, Iyy=40.0, Izz=45.0)
+    probe = at.Model("probe")
+    probe.state("s", "-")
+    th = probe.control("theta_in", "rad")
+    probe.set_der("s", th)
+    m = connect([body, probe], connections={"theta_in": "theta"}, auto=True)
+    x = m.state_vector({"theta": 0.25})
+    u = np.zeros(m.nu)
+    xd = np.array(m.dynamics(x, u, m.parameter_values)).ravel()
+    assert xd[m.state_index("s")] == pytest.approx(0.25)
