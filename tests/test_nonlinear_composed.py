@@ -66,12 +66,8 @@ def test_flutter_speeds_unchanged(wing, key):
 
 
 def small_wing():
-    import tomllib
-    from pathlib import Path
-    from aerotrim.beam.flexible_wing import from_problem
-    data = tomllib.loads((Path(at.__file__).parent.parent / "problems"
-                          / "patil_hale_wing_nonlinear.toml").read_text())
-    return from_problem(dict(data, elements=4, inflow_states=2))
+    # through at.load: the built-in problem files ship inside the installed package
+    return at.load("patil_hale_wing_nonlinear", elements=4, inflow_states=2)
 
 
 def test_generic_linearisation_equals_the_assembled_descriptor_form():
