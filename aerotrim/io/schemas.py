@@ -25,12 +25,7 @@ __all__ = ["SCHEMAS", "validate_problem", "schema_for", "CONDITION_FIELDS"]
 
 _COMMON = {"kind": STRING, "name": STRING, "description": STRING}
 
-_AERO_COEFFICIENTS = (
-    "CL0", "CL_alpha", "CL_q", "CL_alphadot", "CL_de", "CD0", "CD_k",
-    "CY_beta", "CY_p", "CY_r", "CY_da", "CY_dr",
-    "Cl_beta", "Cl_p", "Cl_r", "Cl_da", "Cl_dr",
-    "Cm0", "Cm_alpha", "Cm_q", "Cm_alphadot", "Cm_de",
-    "Cn_beta", "Cn_p", "Cn_r", "Cn_da", "Cn_dr")
+from ..aircraft.stability_derivatives import AERO_COEFFICIENTS as _AERO_COEFFICIENTS  # one list
 _LIMITS = tuple(f"{c}_{s}" for c in ("elevator", "aileron", "rudder", "throttle", "alpha")
                 for s in ("min", "max"))
 
