@@ -651,21 +651,12 @@ class FlexibleAircraft(Model):
 # ---------------------------------------------------------------------- steady flight
 def trim(aircraft, condition, *, fix=None, free=None, constraints=None, guess=None,
          parameters=None, tol=1e-10, options=None, method="auto"):
-    """:func:`aerotrim.trim` of a :class:`FlexibleAircraft` (the flight condition holds its elastic
-    and inflow states steady as well), on the same cached :class:`aerotrim.trim.TrimProblem`."""
-    from ..trim import TrimProblem, TrimResult
-    tp = TrimProblem(aircraft, condition, parameters)
-    for k, v in (fix or {}).items():
-        tp.fix(k, v)
-    for k in free or ():
-        tp.free(k)
-    for k, v in (constraints or {}).items():
-        tp.subject_to(k, v)
-    if isinstance(guess, TrimResult):
-        tp.warm_start(guess)
-    elif guess:
-        tp.guess(**guess)
-    return tp.solve(tol=tol, options=options, method=method)
+    """:func:`aerotrim.trim` of a :class:`FlexibleAircraft`: the flight condition holds its elastic
+    and inflow states steady as well, so this is the generic trim (kept as the name studies and
+    :func:`trim_payload` call)."""
+    from ..trim import trim as generic_trim
+    return generic_trim(aircraft, condition, fix=fix, free=free, constraints=constraints, guess=guess,
+                        parameters=parameters, tol=tol, options=options, method=method)
 
 
 def trim_payload(aircraft, condition, payloads, *, guess=None, parameters=None, predictor=True,
