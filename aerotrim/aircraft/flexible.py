@@ -75,7 +75,6 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from .. import frames
 from ..atmosphere import G0, density
 from ..errors import InputError
 from ..model import Model
@@ -83,7 +82,8 @@ from ..wind.fields import WindPoint
 from ..beam.members import Aerofoil
 from ..beam.strip import strip_function
 from ..beam.structure import BeamStructure
-from .rigid_body import FlightSignals, WIND
+from .rigid_body import (WIND, declare_motion_states, publish_flight_outputs,
+                         set_motion_kinematics)
 
 __all__ = ["FlexibleAircraft", "RigidPart", "Engine", "ControlGroup", "trim", "trim_payload",
            "aircraft_modes", "phugoid", "phugoid_onset"]
@@ -295,26 +295,8 @@ class FlexibleAircraft(Model):
         n = st.n_strains
         P = st.n_points
         # ---- states
-        u = self.state("u", "m/s", "body x velocity of O", scale=speed_scale, value=speed_scale)
-        v = self.state("v", "m/s", "body y velocity of O", scale=speed_scale)
-        w = self.state("w", "m/s", "body z velocity of O", scale=speed_scale)
-        pr = self.state("p", "rad/s", "roll rate")
-        qr = self.state("q", "rad/s", "pitch rate")
-        rr = self.state("r", "rad/s", "yaw rate")
-        if self.attitude == "euler":
-            phi = self.state("phi", "rad", "roll angle")
-            theta = self.state("theta", "rad", "pitch angle", lower=-math.pi / 2, upper=math.pi / 2)
-            psi = self.state("psi", "rad", "heading angle")
-            R_eb = frames.dcm_earth_to_body(phi, theta, psi)
-        else:
-            qs = [self.state(f"q{i}", "-", f"attitude quaternion component {i}",
-                             value=1.0 if i == 0 else 0.0) for i in range(4)]
-            R_eb = frames.quat_to_dcm(*qs)
-            phi, theta, psi = frames.quat_to_euler(*qs)
-        self.state("north", "m", "position north of O", scale=100.0)
-        self.state("east", "m", "position east of O", scale=100.0)
-        alt = self.state("altitude", "m", "altitude of O (positive up)", lower=0.0, upper=20000.0,
-                         scale=100.0)
+        ms = declare_motion_states(self, self.attitude, speed_scale, where=" of O")
+        R_eb, alt = ms.R_eb, ms.altitude
         self.strain_names = []
         for m in st.members:
             for e in range(m.elements):
@@ -350,8 +332,7 @@ class FlexibleAircraft(Model):
         tmax = {e.name: self.parameter(f"{e.name}_thrust_max", float(e.thrust_max), "N",
                                        "thrust at full throttle") for e in self.engines}
 
-        vel = ca.vertcat(u, v, w)
-        om = ca.vertcat(pr, qr, rr)
+        vel, om = ms.velocity, ms.rates
         beta = ca.vertcat(vel, om)
         betad = ca.vertcat(*[self.der(s) for s in ("u", "v", "w", "p", "q", "r")])
         epsdd = ca.vertcat(*[self.der(s) for s in epsd_s])
@@ -525,44 +506,11 @@ class FlexibleAircraft(Model):
             self.set_implicit(names, [res[i] for i in range(res.numel())])
         self.inflow_names = lam_states
 
-        phi_dot, theta_dot, psi_dot = frames.euler_rates(phi, theta, pr, qr, rr)
-        if self.attitude == "euler":
-            self.set_der("phi", phi_dot)
-            self.set_der("theta", theta_dot)
-            self.set_der("psi", psi_dot)
-        else:
-            for i, qd in enumerate(frames.quat_derivative(*qs, pr, qr, rr)):
-                self.set_der(f"q{i}", qd)
-            self.invariant("quaternion_norm", qs[0]**2 + qs[1]**2 + qs[2]**2 + qs[3]**2 - 1)
-        v_earth = ca.mtimes(R_eb.T, vel)
-        self.set_der("north", v_earth[0])
-        self.set_der("east", v_earth[1])
-        self.set_der("altitude", -v_earth[2])
+        rates, v_earth = set_motion_kinematics(self, ms)
 
         # ---- outputs (the flight outputs of the rigid body, at O)
-        ua, va, wa = ca.vertsplit(vel - wind_b_o)
-        V = ca.sqrt(ua**2 + va**2 + wa**2)
-        climb_rate = -v_earth[2]
-        self.output("airspeed", V, "m/s", "true airspeed at O", scale=speed_scale)
-        self.output("alpha", ca.atan2(wa, ua), "rad", "angle of attack at O")
-        self.output("beta", ca.asin(va / V), "rad", "sideslip angle at O")
-        self.output("alpha_dot", (ua * self.der("w") - wa * self.der("u")) / (ua**2 + wa**2),
-                    "rad/s", "rate of change of angle of attack")
-        self.output("phi", phi, "rad", "roll angle (3-2-1)")
-        self.output("theta", theta, "rad", "pitch angle (3-2-1)")
-        self.output("psi", psi, "rad", "heading angle (3-2-1)")
-        self.output("phi_dot", phi_dot, "rad/s", "roll angle rate")
-        self.output("theta_dot", theta_dot, "rad/s", "pitch angle rate")
-        self.output("psi_dot", psi_dot, "rad/s", "heading rate (turn rate)")
-        self.output("climb_rate", climb_rate, "m/s", "rate of climb")
-        self.output("gamma", ca.asin(climb_rate / V), "rad", "flight-path angle (air-relative)")
-        self.output("dynamic_pressure", 0.5 * rho * V**2, "Pa", "dynamic pressure at O", scale=100.0)
-        self.output("density", rho, "kg/m^3", "ISA air density")
-        self.output("load_factor", -F_res[2] / (total_mass * g), "-",
-                    "body-z load factor -Z/(m g) (1 in level flight)")
-        for i, axis in enumerate("xyz"):
-            self.output(f"specific_force_{axis}", F_res[i] / total_mass, "m/s^2",
-                        f"non-gravitational body-{axis} acceleration")
+        publish_flight_outputs(self, ms, rates, v_earth, vel - wind_b_o, F_res, total_mass, g,
+                               speed_scale, where=" at O", q_scale=100.0)
         self.output("total_mass", total_mass, "kg", "structure, rigid parts and payload")
         for e in self.engines:
             self.output(f"thrust_{e.name}", thrusts[e.name], "N", f"thrust of engine {e.name}")
@@ -584,17 +532,6 @@ class FlexibleAircraft(Model):
             self.output(f"{label}_east", self.expr("east") + pe[1], "m", "strip position east")
             self.output(f"{label}_altitude", alt - pe[2], "m", "strip altitude")
 
-        long_att = ("theta",) if self.attitude == "euler" else ("q0", "q2")
-        lat_att = ("phi", "psi") if self.attitude == "euler" else ("q1", "q3")
-        self.mode_groups = {
-            "longitudinal": ("u", "w", "q", "north", "altitude") + long_att,
-            "lateral": ("v", "p", "r", "east") + lat_att,
-            "speed": ("u",), "incidence": ("w",), "sideslip": ("v",), "roll": ("p",),
-            "heading": ("psi",) if self.attitude == "euler" else ("q3",), "altitude": ("altitude",),
-            "position": ("north", "east"),
-        }
-        self.flight = FlightSignals(attitude=self.attitude,
-                                    heading="psi" if self.attitude == "euler" else "q3")
         self._steady_index = [self.state_index(s) for s in
                               self.strain_names + [s + "_dot" for s in self.strain_names]
                               + self.inflow_names]

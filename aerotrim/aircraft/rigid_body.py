@@ -42,7 +42,8 @@ from ..errors import InputError
 from ..model import Model
 from ..wind.fields import WindPoint
 
-__all__ = ["rigid_body", "FlightSignals", "FLIGHT", "FORCES", "WIND"]
+__all__ = ["rigid_body", "FlightSignals", "FLIGHT", "FORCES", "WIND", "MotionStates",
+           "declare_motion_states", "set_motion_kinematics", "publish_flight_outputs"]
 
 #: body-axis force and moment inputs of the rigid body
 FORCES = ("force_x", "force_y", "force_z", "moment_x", "moment_y", "moment_z")
@@ -96,6 +97,110 @@ class FlightSignals:
 FLIGHT = FlightSignals()
 
 
+@dataclass
+class MotionStates:
+    """Symbols of the rigid-body motion states declared by :func:`declare_motion_states`."""
+
+    velocity: object          # SX (3,): u, v, w (m/s, body axes)
+    rates: object             # SX (3,): p, q, r (rad/s)
+    euler: tuple              # phi, theta, psi (rad): states, or expressions of the quaternion
+    quaternion: tuple         # q0..q3, or () with Euler attitude
+    R_eb: object              # direction cosines, v_body = R_eb v_earth
+    altitude: object          # SX: altitude (m, positive up)
+    attitude: str
+
+
+def declare_motion_states(m, attitude, speed_scale, where=""):
+    """Declare the 6-DoF motion states on model ``m`` in the standard order (u, v, w, p, q, r,
+    attitude, north, east, altitude); ``where`` ends the velocity and position descriptions (e.g.
+    ``" of O"``). Every model with a rigid-body motion uses it, so the names stay one concept."""
+    u = m.state("u", "m/s", "body x velocity" + where, scale=speed_scale, value=speed_scale)
+    v = m.state("v", "m/s", "body y velocity" + where, scale=speed_scale)
+    w = m.state("w", "m/s", "body z velocity" + where, scale=speed_scale)
+    p = m.state("p", "rad/s", "roll rate")
+    q = m.state("q", "rad/s", "pitch rate")
+    r = m.state("r", "rad/s", "yaw rate")
+    qs = ()
+    if attitude == "euler":
+        phi = m.state("phi", "rad", "roll angle")
+        theta = m.state("theta", "rad", "pitch angle", lower=-math.pi / 2, upper=math.pi / 2)
+        psi = m.state("psi", "rad", "heading angle")
+        R_eb = frames.dcm_earth_to_body(phi, theta, psi)
+    else:
+        qs = tuple(m.state(f"q{i}", "-", f"attitude quaternion component {i}",
+                           value=1.0 if i == 0 else 0.0) for i in range(4))
+        R_eb = frames.quat_to_dcm(*qs)
+        phi, theta, psi = frames.quat_to_euler(*qs)
+    m.state("north", "m", "position north" + where, scale=100.0)
+    m.state("east", "m", "position east" + where, scale=100.0)
+    h = m.state("altitude", "m", "altitude" + where + " (above sea level, positive up)", lower=0.0,
+                upper=20000.0, scale=100.0)
+    return MotionStates(ca.vertcat(u, v, w), ca.vertcat(p, q, r), (phi, theta, psi), qs, R_eb, h,
+                        attitude)
+
+
+def set_motion_kinematics(m, s):
+    """Attitude and position kinematics of the motion states ``s`` (and the quaternion norm as an
+    invariant); returns ``((phi_dot, theta_dot, psi_dot), v_earth)``."""
+    p, q, r = ca.vertsplit(s.rates)
+    rates = frames.euler_rates(s.euler[0], s.euler[1], p, q, r)
+    if s.attitude == "euler":
+        for name, rate in zip(("phi", "theta", "psi"), rates):
+            m.set_der(name, rate)
+    else:
+        qs = s.quaternion
+        for i, qd in enumerate(frames.quat_derivative(*qs, p, q, r)):
+            m.set_der(f"q{i}", qd)
+        m.invariant("quaternion_norm", qs[0]**2 + qs[1]**2 + qs[2]**2 + qs[3]**2 - 1)
+    v_earth = ca.mtimes(s.R_eb.T, s.velocity)
+    m.set_der("north", v_earth[0])
+    m.set_der("east", v_earth[1])
+    m.set_der("altitude", -v_earth[2])
+    return rates, v_earth
+
+
+def publish_flight_outputs(m, s, euler_rates, v_earth, air_velocity, force, mass, g, speed_scale,
+                           where="", q_scale=1000.0):
+    """The flight outputs of :data:`FLIGHT` (airspeed ... specific forces) on model ``m``, from the
+    body-axis air-relative velocity, the non-gravitational body force (N) and the mass (kg); the
+    mode groups and ``m.flight`` too. ``alpha_dot`` uses the body accelerations (not the wind rate)."""
+    ua, va, wa = ca.vertsplit(air_velocity)
+    V = ca.sqrt(ua**2 + va**2 + wa**2)
+    rho = density(s.altitude)
+    climb_rate = -v_earth[2]
+    m.output("airspeed", V, "m/s", "true airspeed" + where, scale=speed_scale)
+    m.output("alpha", ca.atan2(wa, ua), "rad", "angle of attack" + where)
+    m.output("beta", ca.asin(va / V), "rad", "sideslip angle" + where)
+    m.output("alpha_dot", (ua * m.der("w") - wa * m.der("u")) / (ua**2 + wa**2), "rad/s",
+             "rate of change of angle of attack")
+    for name, val, desc in zip(("phi", "theta", "psi"), s.euler, ("roll", "pitch", "heading")):
+        m.output(name, val, "rad", f"{desc} angle (3-2-1)")
+    for name, val, desc in zip(("phi_dot", "theta_dot", "psi_dot"), euler_rates,
+                               ("roll angle rate", "pitch angle rate", "heading rate (turn rate)")):
+        m.output(name, val, "rad/s", desc)
+    m.output("climb_rate", climb_rate, "m/s", "rate of climb")
+    m.output("gamma", ca.asin(climb_rate / V), "rad", "flight-path angle (air-relative)")
+    m.output("dynamic_pressure", 0.5 * rho * V**2, "Pa", "dynamic pressure" + where, scale=q_scale)
+    m.output("density", rho, "kg/m^3", "ISA air density")
+    m.output("load_factor", -force[2] / (mass * g), "-",
+             "body-z load factor -Z/(m g) (1 in level flight)")
+    for i, axis in enumerate("xyz"):
+        m.output(f"specific_force_{axis}", force[i] / mass, "m/s^2",
+                 f"non-gravitational body-{axis} acceleration")
+    euler = s.attitude == "euler"
+    long_att = ("theta",) if euler else ("q0", "q2")
+    lat_att = ("phi", "psi") if euler else ("q1", "q3")
+    m.mode_groups = {
+        "longitudinal": ("u", "w", "q", "north", "altitude") + long_att,
+        "lateral": ("v", "p", "r", "east") + lat_att,
+        "speed": ("u",), "incidence": ("w",), "sideslip": ("v",), "roll": ("p",),
+        "heading": ("psi",) if euler else ("q3",), "altitude": ("altitude",),
+        "position": ("north", "east"),
+    }
+    m.flight = FlightSignals(attitude=s.attitude, heading="psi" if euler else "q3")
+    return V, rho
+
+
 def _inertia(Ixx, Iyy, Izz, Ixz, Ixy, Iyz):
     return ca.vertcat(ca.horzcat(Ixx, -Ixy, -Ixz), ca.horzcat(-Ixy, Iyy, -Iyz),
                       ca.horzcat(-Ixz, -Iyz, Izz))
@@ -131,27 +236,7 @@ def rigid_body(name="body", *, mass, Ixx, Iyy, Izz, Ixz=0.0, Ixy=0.0, Iyz=0.0, c
         raise InputError("cg", cg, "three coordinates (m)")
 
     m = Model(name)
-    u = m.state("u", "m/s", "body x velocity", scale=speed_scale, value=speed_scale)
-    v = m.state("v", "m/s", "body y velocity", scale=speed_scale)
-    w = m.state("w", "m/s", "body z velocity", scale=speed_scale)
-    p = m.state("p", "rad/s", "roll rate")
-    q = m.state("q", "rad/s", "pitch rate")
-    r = m.state("r", "rad/s", "yaw rate")
-    if attitude == "euler":
-        phi = m.state("phi", "rad", "roll angle")
-        theta = m.state("theta", "rad", "pitch angle", lower=-math.pi / 2, upper=math.pi / 2)
-        psi = m.state("psi", "rad", "heading angle")
-        R_eb = frames.dcm_earth_to_body(phi, theta, psi)
-    else:
-        qs = [m.state(f"q{i}", "-", f"attitude quaternion component {i}",
-                      value=1.0 if i == 0 else 0.0) for i in range(4)]
-        R_eb = frames.quat_to_dcm(*qs)
-        phi, theta, psi = frames.quat_to_euler(*qs)
-    m.state("north", "m", "position north", scale=100.0)
-    m.state("east", "m", "position east", scale=100.0)
-    h = m.state("altitude", "m", "altitude above sea level (positive up)", lower=0.0,
-                upper=20000.0, scale=100.0)
-
+    s = declare_motion_states(m, attitude, speed_scale)
     F = ca.vertcat(*[m.control(n, "N", f"non-gravitational force, body {n[-1]}") for n in FORCES[:3]])
     Mo = ca.vertcat(*[m.control(n, "N m", f"moment about the reference point, body {n[-1]}")
                       for n in FORCES[3:]])
@@ -167,10 +252,9 @@ def rigid_body(name="body", *, mass, Ixx, Iyy, Izz, Ixz=0.0, Ixy=0.0, Iyz=0.0, c
                      for k, val in zip(("x_cg", "y_cg", "z_cg"), cg)])
     g = m.parameter("g", gravity, "m/s^2", "gravitational acceleration")
 
-    vel = ca.vertcat(u, v, w)
-    omega = ca.vertcat(p, q, r)
-    vel_dot = ca.vertcat(m.der(u), m.der(v), m.der(w))
-    omega_dot = ca.vertcat(m.der(p), m.der(q), m.der(r))
+    vel, omega, R_eb = s.velocity, s.rates, s.R_eb
+    vel_dot = ca.vertcat(*[m.der(n) for n in ("u", "v", "w")])
+    omega_dot = ca.vertcat(*[m.der(n) for n in ("p", "q", "r")])
     grav = ca.mtimes(R_eb, ca.vertcat(0, 0, g))
     I_o = _inertia(*In)
     acc = vel_dot + ca.cross(omega, vel)
@@ -180,55 +264,9 @@ def rigid_body(name="body", *, mass, Ixx, Iyy, Izz, Ixz=0.0, Ixy=0.0, Iyz=0.0, c
                  + mass_ * ca.cross(c, acc - grav) - Mo)
     m.set_implicit(["u", "v", "w", "p", "q", "r"], ca.vertcat(force_eq, moment_eq))
 
-    phi_dot, theta_dot, psi_dot = frames.euler_rates(phi, theta, p, q, r)
-    if attitude == "euler":
-        m.set_der("phi", phi_dot)
-        m.set_der("theta", theta_dot)
-        m.set_der("psi", psi_dot)
-    else:
-        for i, qd in enumerate(frames.quat_derivative(*qs, p, q, r)):
-            m.set_der(f"q{i}", qd)
-        m.invariant("quaternion_norm", qs[0]**2 + qs[1]**2 + qs[2]**2 + qs[3]**2 - 1)
-    v_earth = ca.mtimes(R_eb.T, vel)
-    m.set_der("north", v_earth[0])
-    m.set_der("east", v_earth[1])
-    m.set_der("altitude", -v_earth[2])
-
-    ua, va, wa = ca.vertsplit(vel - ca.mtimes(R_eb, wind_e))
-    V = ca.sqrt(ua**2 + va**2 + wa**2)
-    alpha = ca.atan2(wa, ua)
-    alphadot = (ua * m.der(w) - wa * m.der(u)) / (ua**2 + wa**2)
-    rho = density(h)
-    climb_rate = -v_earth[2]
-    m.output("airspeed", V, "m/s", "true airspeed", scale=speed_scale)
-    m.output("alpha", alpha, "rad", "angle of attack")
-    m.output("beta", ca.asin(va / V), "rad", "sideslip angle")
-    m.output("alpha_dot", alphadot, "rad/s", "rate of change of angle of attack")
-    m.output("phi", phi, "rad", "roll angle (3-2-1)")
-    m.output("theta", theta, "rad", "pitch angle (3-2-1)")
-    m.output("psi", psi, "rad", "heading angle (3-2-1)")
-    m.output("phi_dot", phi_dot, "rad/s", "roll angle rate")
-    m.output("theta_dot", theta_dot, "rad/s", "pitch angle rate")
-    m.output("psi_dot", psi_dot, "rad/s", "heading rate (turn rate)")
-    m.output("climb_rate", climb_rate, "m/s", "rate of climb")
-    m.output("gamma", ca.asin(climb_rate / V), "rad", "flight-path angle (air-relative)")
-    m.output("dynamic_pressure", 0.5 * rho * V**2, "Pa", "dynamic pressure", scale=1000.0)
-    m.output("density", rho, "kg/m^3", "ISA air density")
-    m.output("load_factor", -F[2] / (mass_ * g), "-", "body-z load factor -Z/(m g) (1 in level flight)")
-    for i, axis in enumerate("xyz"):
-        m.output(f"specific_force_{axis}", F[i] / mass_, "m/s^2",
-                 f"non-gravitational body-{axis} acceleration")
-
-    long_att = ("theta",) if attitude == "euler" else ("q0", "q2")
-    lat_att = ("phi", "psi") if attitude == "euler" else ("q1", "q3")
-    m.mode_groups = {
-        "longitudinal": ("u", "w", "q", "north", "altitude") + long_att,
-        "lateral": ("v", "p", "r", "east") + lat_att,
-        "speed": ("u",), "incidence": ("w",), "sideslip": ("v",), "roll": ("p",),
-        "heading": ("psi",) if attitude == "euler" else ("q3",), "altitude": ("altitude",),
-        "position": ("north", "east"),
-    }
+    rates, v_earth = set_motion_kinematics(m, s)
+    publish_flight_outputs(m, s, rates, v_earth, vel - ca.mtimes(R_eb, wind_e), F, mass_, g,
+                           speed_scale)
     m.wind_points = [WindPoint("reference_point", WIND, ("north", "east", "altitude"),
                                (1.0, 1.0, -1.0))]
-    m.flight = FlightSignals(attitude=attitude, heading="psi" if attitude == "euler" else "q3")
     return m
