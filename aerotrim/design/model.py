@@ -40,7 +40,7 @@ import numpy as np
 from scipy.linalg import eigh
 
 from ..aero.gaf import GAF
-from ..aero.strip import StripSet, prandtl_glauert, strip_aero, tip_loss
+from ..aero.strip import strip_aero
 from ..errors import InputError
 from ..structures.beam_fe import assemble
 from ..structures.modal import ModalModel
@@ -150,30 +150,9 @@ def zone_matrices(wing, n_zones, mass_fraction=0.5, inertia_fraction=0.3):
 def basis_strips(wing, phi_free, names):
     """Strips of ``wing`` following an arbitrary basis ``phi_free`` (free DOFs x n) plus its flap
     (the same construction as :attr:`ClampedWing.strips`, for any basis)."""
-    n = phi_free.shape[1]
-    phi = np.zeros((wing.mesh.n_dof, n))
+    phi = np.zeros((wing.mesh.n_dof, phi_free.shape[1]))
     phi[wing.mesh.dofs_per_node:] = phi_free
-    ctrl = wing.control_names
-    b = wing.semichord
-    pts = wing.mesh.points()
-    T = np.zeros((len(pts), 3, n + len(ctrl)))
-    ys, dys, hinge = [], [], []
-    c_flap = None if wing.flap is None else 2 * wing.flap[2] - 1
-    for i, (e, xi, y, wt) in enumerate(pts):
-        rw, rt, _ = wing.mesh.interpolation(e, xi)
-        T[i, 0, :n] = rw @ phi / b
-        T[i, 1, :n] = rt @ phi
-        on_flap = wing.flap is not None and wing.flap[0] <= y <= wing.flap[1]
-        if on_flap:
-            T[i, 2, n] = 1.0
-        hinge.append(c_flap if on_flap else 1.0)
-        ys.append(y)
-        dys.append(wt)
-    ys = np.array(ys)
-    cla = prandtl_glauert(wing.lift_slope, wing.mach)
-    return StripSet(ys, np.array(dys), b, np.full(ys.size, wing.a), T, n, np.full(ys.size, cla),
-                    tip_loss(ys, wing.semi_span, wing.chord, wing.tip_loss_tau), np.array(hinge),
-                    list(names) + ctrl)
+    return wing.strips_for(phi, names)
 
 
 def basis_gaf(wing, phi_free, names, k=DEFAULT_K, control=True, gust=True):

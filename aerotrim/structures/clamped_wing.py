@@ -242,8 +242,12 @@ class ClampedWing:
     def strips(self) -> StripSet:
         """Strips at the Gauss points of the elements (4 per element), following the modes."""
         w, phi = self.fe_modes
-        phi = self._full(phi[:, : self.n_modes])
-        n, b = self.n_modes, self.semichord
+        return self.strips_for(self._full(phi[:, : self.n_modes]), list(self.modal.mode_names))
+
+    def strips_for(self, phi, names):
+        """Strips following any basis ``phi`` (all DOFs x n, clamped root included) plus the flap,
+        the columns named ``names`` + the controls (a design basis uses it as the modes do)."""
+        n, b = phi.shape[1], self.semichord
         n_c = n + len(self.control_names)
         pts = self.mesh.points()
         ys, dys, T, hinge = [], [], np.zeros((len(pts), 3, n_c)), []
@@ -262,7 +266,7 @@ class ClampedWing:
         cla = prandtl_glauert(self.lift_slope, self.mach)
         return StripSet(ys, np.array(dys), b, np.full(ys.size, self.a), T, n,
                         np.full(ys.size, cla), tip_loss(ys, self.semi_span, self.chord, self.tip_loss_tau),
-                        np.array(hinge), list(self.modal.mode_names) + self.control_names)
+                        np.array(hinge), list(names) + self.control_names)
 
     @cached_property
     def aero_matrices(self):
