@@ -504,13 +504,7 @@ class StudyResults:
         ax.set_xlabel(_label(x, spec))
         ax.set_title(f"{self.sweep.name}: {y}")
         ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        if path is not None:
-            from ..io.output import atomic_path
-            with atomic_path(path) as tmp:
-                fig.savefig(tmp)
-            plt.close(fig)
-        return fig
+        return _finish(fig, path)
 
     def locus(self, mode, by=None, path=None):
         """Root locus of a flight mode over the cases: its eigenvalue (``<mode>_real``,
@@ -553,13 +547,7 @@ class StudyResults:
         ax.set_ylabel("imaginary part (rad/s)")
         ax.set_title(f"{self.sweep.name}: {mode} root locus over {by}")
         ax.grid(True, alpha=0.3)
-        fig.tight_layout()
-        if path is not None:
-            from ..io.output import atomic_path
-            with atomic_path(path) as tmp:
-                fig.savefig(tmp)
-            plt.close(fig)
-        return fig
+        return _finish(fig, path)
 
     def to_csv(self, path):
         """Write inputs, status, message, case time (s) and scalar results as CSV (one line per
@@ -574,3 +562,15 @@ class StudyResults:
                            + [r["status"], r["message"] or "", r["elapsed"]]
                            + [_exact((r["outputs"] or {}).get(k)) for k in names])
         return path
+
+
+def _finish(fig, path):
+    """Lay out a study figure and, with ``path``, write it atomically and close it."""
+    fig.tight_layout()
+    if path is not None:
+        import matplotlib.pyplot as plt
+        from ..io.output import atomic_path
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp)
+        plt.close(fig)
+    return fig
