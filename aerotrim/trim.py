@@ -537,6 +537,16 @@ def trim(model, condition=None, *, fix=None, free=None, constraints=None, guess=
     InputError
         For unknown names, fixed values outside their bounds or a bad ``guess`` / ``method``.
     """
+    tp = _problem(model, condition, parameters, fix, free, constraints)
+    if isinstance(guess, TrimResult):
+        tp.warm_start(guess)
+    elif guess:
+        tp.guess(**guess)
+    return tp.solve(tol=tol, options=options, method=method)
+
+
+def _problem(model, condition, parameters, fix, free, constraints):
+    """A :class:`TrimProblem` with the ``fix`` / ``free`` / ``constraints`` of :func:`trim`."""
     tp = TrimProblem(model, condition, parameters)
     for k, v in (fix or {}).items():
         tp.fix(k, v)
@@ -544,11 +554,7 @@ def trim(model, condition=None, *, fix=None, free=None, constraints=None, guess=
         tp.free(k)
     for k, v in (constraints or {}).items():
         tp.subject_to(k, v)
-    if isinstance(guess, TrimResult):
-        tp.warm_start(guess)
-    elif guess:
-        tp.guess(**guess)
-    return tp.solve(tol=tol, options=options, method=method)
+    return tp
 
 
 def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, guess=None,
@@ -581,13 +587,7 @@ def trim_sweep(model, conditions, *, fix=None, free=None, constraints=None, gues
     out, hist = [], []              # (structure, theta, free unknowns) of the last two trims
     hooked = getattr(model, "solve_trim", None) is not None    # the model solves its own trims
     for cond in conditions:
-        tp = TrimProblem(model, cond, parameters)
-        for k, v in (fix or {}).items():
-            tp.fix(k, v)
-        for k in free or ():
-            tp.free(k)
-        for k, v in (constraints or {}).items():
-            tp.subject_to(k, v)
+        tp = _problem(model, cond, parameters, fix, free, constraints)
         op = None
         comp = None if hooked else tp._structure()
         theta = None if hooked else tp._theta(comp)
