@@ -133,7 +133,11 @@ def store_cost(tmp, n=500):
         t0 = time.perf_counter()
         for i in range(n):
             st.append(dict(row, case_id=str(i), idx=i))
-        return (time.perf_counter() - t0) / n
+        one = (time.perf_counter() - t0) / n
+        t0 = time.perf_counter()
+        for i in range(0, n, 10):
+            st.append_many([dict(row, case_id=f"b{j}", idx=j) for j in range(i, i + 10)])
+        return one, (time.perf_counter() - t0) / n
 
 
 def main():
@@ -149,8 +153,10 @@ def main():
         print(f"shipping instead: serialise the 4 Functions {t_ser * 1e3:.2f} ms ({size / 1024:.0f} kB), "
               f"deserialise {t_de * 1e3:.2f} ms per worker (+ the model's own symbols, not shippable "
               "without them: aerotrim builds once per worker and caches)")
-        per_row = store_cost(tmp)
-        print(f"store: {per_row * 1e6:.0f} us per committed row (SQLite WAL, one transaction per row)")
+        per_row, per_burst_row = store_cost(tmp)
+        print(f"store: {per_row * 1e6:.0f} us per row committed alone (SQLite WAL), "
+              f"{per_burst_row * 1e6:.0f} us per row in bursts of 10 (one transaction: how a pool's "
+              "parent writes the rows that arrived together)")
 
         # every executor started and warmed first, then their runs interleaved (round robin, the
         # order rotated each round), so a change of the machine's load hits all of them alike

@@ -1,13 +1,15 @@
 """Executors of a study: in-process, a local process pool, Dask distributed.
 
 Each executor runs the batches of the plan with :func:`aerotrim.studies.pipeline.run_batch` and
-hands every finished row to ``on_row`` in the calling (main) thread, which writes it to the store:
+hands the finished rows to ``on_rows`` (a list: the rows that arrived together) in the calling
+(main) thread, which writes them to the store in one transaction:
 
 - :class:`Sequential`: in this process; a row is committed as soon as its case finishes.
 - :class:`ProcessPool`: ``concurrent.futures.ProcessPoolExecutor`` with N workers (forkserver
   start on Linux with aerotrim preloaded, so a worker starts in milliseconds); workers ignore
   SIGINT (the parent handles Ctrl-C) and use one BLAS thread. Each row is sent to the parent
-  through a queue as its case finishes and committed at once. A worker that dies (killed, out of
+  through a queue as its case finishes; the parent commits whatever has arrived each time it
+  wakes up (a batch finished, or every 50 ms), in one transaction. A worker that dies (killed, out of
   memory) breaks the pool: the rows already sent are kept, the pool is restarted and the
   unfinished cases of the batches in flight run again (a batch resumes after its last committed
   case, from that case's stored state, so the numbers are the same); a batch that kills its
@@ -59,9 +61,9 @@ class Sequential:
     def __init__(self):
         self.startup_time = 0.0
 
-    def run(self, spec_json, batches, on_row, on_batch, functions=None):
+    def run(self, spec_json, batches, on_rows, on_batch, functions=None):
         for b in batches:                      # same process: the parent's Functions are cached
-            res = run_batch(spec_json, b, emit=on_row)
+            res = run_batch(spec_json, b, emit=lambda row: on_rows([row]))
             on_batch(res, rows_emitted=True)
 
     def close(self):
@@ -142,7 +144,7 @@ class ProcessPool:
             except Exception:  # pragma: no cover
                 pass
 
-    def run(self, spec_json, batches, on_row, on_batch, functions=None):
+    def run(self, spec_json, batches, on_rows, on_batch, functions=None):
         if self.pool is None:
             self.start()
         path = None
@@ -154,33 +156,38 @@ class ProcessPool:
             with os.fdopen(fd, "wb") as fh:
                 pickle.dump(functions, fh)
         try:
-            self._run(spec_json, batches, on_row, on_batch, path)
+            self._run(spec_json, batches, on_rows, on_batch, path)
         finally:
             if path is not None:
                 os.unlink(path)
 
-    def _drain(self, on_row):
-        """Write the rows the workers sent so far in this run (each case as it finished); rows of
-        an earlier run that arrived late are dropped (its batch results carried them)."""
+    def _drain(self, on_rows):
+        """Write the rows the workers sent so far in this run (each case as it finished), all
+        that have arrived in one go; rows of an earlier run that arrived late are dropped (its
+        batch results carried them)."""
         q = getattr(self, "queue", None)
+        rows = []
         while q is not None:
             try:
                 token, row = q.get_nowait()
             except Exception:  # noqa: BLE001 - queue.Empty, or a queue broken by a killed worker
-                return
+                break
             if token == self._token:
-                on_row(row)
+                rows.append(row)
+        if rows:
+            on_rows(rows)
 
-    def _run(self, spec_json, batches, on_row, on_batch, path):
+    def _run(self, spec_json, batches, on_rows, on_batch, path):
         self._token = uuid.uuid4().hex
         tries = {}
         queue = list(batches)
         pending = {}
         got = {}
 
-        def row_sent(row):
-            got[row["case_id"]] = row
-            on_row(row)
+        def row_sent(rows):
+            for row in rows:
+                got[row["case_id"]] = row
+            on_rows(rows)
 
         def resume(b):
             """The batch without the cases already received (their state warm-starts the rest)."""
@@ -303,7 +310,7 @@ class Dask:
         self.client.run(_limit_threads_remote)
         self.startup_time += time.perf_counter() - t0
 
-    def run(self, spec_json, batches, on_row, on_batch, functions=None):
+    def run(self, spec_json, batches, on_rows, on_batch, functions=None):
         if self.client is None:
             self.start()
         futs = {}
@@ -326,7 +333,7 @@ class Dask:
             f = self.client.submit(run_batch, spec, b, emit, shipped, pure=False, priority=-b[0])
             futs[f] = b
         try:
-            self._collect(futs, on_row, on_batch)
+            self._collect(futs, on_rows, on_batch)
         finally:
             if topic is not None:
                 try:
@@ -334,13 +341,16 @@ class Dask:
                 except Exception:  # noqa: BLE001
                     pass
 
-    def _drain(self, on_row):
-        """Write the rows the workers sent as events so far."""
+    def _drain(self, on_rows):
+        """Write the rows the workers sent as events so far (in one go)."""
         q = getattr(self, "_events", None)
+        rows = []
         while q is not None and not q.empty():
-            on_row(q.get())
+            rows.append(q.get())
+        if rows:
+            on_rows(rows)
 
-    def _collect(self, futs, on_row, on_batch):
+    def _collect(self, futs, on_rows, on_batch):
         from distributed import as_completed
         try:
             # results gathered in the background as tasks finish (no round trip per result);
@@ -357,13 +367,13 @@ class Dask:
                             raise res
                         res = {"rows": _failed_rows(b, f"{type(res).__name__}: {res}"),
                                "build_time": 0.0, "worker": None}
-                    self._drain(on_row)
+                    self._drain(on_rows)
                     on_batch(res)
-                self._drain(on_row)
+                self._drain(on_rows)
                 time.sleep(0.02)
-            self._drain(on_row)
+            self._drain(on_rows)
         except BaseException:
-            self._drain(on_row)
+            self._drain(on_rows)
             done = [f for f in futs if f.status == "finished"]
             for f in done:
                 try:

@@ -2,7 +2,8 @@
 
 Why SQLite and not Parquet: a study writes one small row every time a case finishes, from one
 writer, while someone may watch it (``sqlite3 study.sqlite "select count(*) from cases"``). SQLite
-(Python's standard library, no new dependency) commits each row as its own ACID transaction; in
+(Python's standard library, no new dependency) commits each row, or each burst of rows that
+arrived together from the workers, as its own ACID transaction; in
 WAL mode a commit is one append to the write-ahead log, readers never block the writer, and a
 committed row survives Ctrl-C, a killed process or a crash of the interpreter (with
 ``synchronous = NORMAL`` only a power cut can lose the last commits). Parquet files are immutable
@@ -104,17 +105,34 @@ class Store:
         """The ``meta`` table as a dict."""
         return dict(self.db.execute("SELECT key, value FROM meta").fetchall())
 
+    _INSERT = ("INSERT INTO cases (case_id, idx, batch, inputs, outputs, arrays, state, status, "
+               "message, elapsed, worker, finished) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)")
+
+    @staticmethod
+    def _record(row, now):
+        return (row["case_id"], int(row["idx"]), row.get("batch"), _dumps(row["inputs"]),
+                _dumps(row.get("outputs")), _dumps(row.get("arrays")), _dumps(row.get("state")),
+                row["status"], row.get("message"), row.get("elapsed"), row.get("worker"), now)
+
     def append(self, row):
         """Append one finished case (a row of :func:`aerotrim.studies.pipeline.run_batch`: its
         ``inputs``, ``outputs``, ``arrays`` and ``state`` as JSON text or as dicts) as one
         committed transaction."""
-        self.db.execute(
-            "INSERT INTO cases (case_id, idx, batch, inputs, outputs, arrays, state, status, "
-            "message, elapsed, worker, finished) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)",
-            (row["case_id"], int(row["idx"]), row.get("batch"), _dumps(row["inputs"]),
-             _dumps(row.get("outputs")), _dumps(row.get("arrays")), _dumps(row.get("state")),
-             row["status"], row.get("message"), row.get("elapsed"), row.get("worker"),
-             time.time()))
+        self.db.execute(self._INSERT, self._record(row, time.time()))
+
+    def append_many(self, rows):
+        """Append the finished cases ``rows`` (that have arrived together) in one committed
+        transaction: all or none of them is stored, at the cost of one commit instead of one per
+        row (a pool's parent receives rows in bursts; each burst is written as it arrives)."""
+        rows = list(rows)
+        if len(rows) == 1:
+            return self.append(rows[0])
+        if not rows:
+            return
+        now = time.time()
+        with self.db:
+            self.db.execute("BEGIN")
+            self.db.executemany(self._INSERT, [self._record(r, now) for r in rows])
 
     def finished(self, retry_failed=False):
         """``{case_id: (status, state)}`` of the newest row of every finished case.

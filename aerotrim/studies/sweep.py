@@ -225,26 +225,31 @@ class Sweep:
         written = set()
         t0 = time.perf_counter()
 
-        def row_done(row):
-            if row["case_id"] in written:
+        def rows_done(rows):
+            """Commit the rows that arrived together (one transaction), then count them."""
+            new = []
+            for row in rows:
+                if row["case_id"] not in written:
+                    written.add(row["case_id"])
+                    new.append(row)
+            if not new:
                 return
-            written.add(row["case_id"])
-            st.append(row)
-            stats.ran += 1
-            stats.failed += row["status"] != "ok"
-            stats.case_time += row.get("elapsed") or 0.0
-            stats.case_cpu += row.get("cpu") or 0.0
+            st.append_many(new)
+            for row in new:
+                stats.ran += 1
+                stats.failed += row["status"] != "ok"
+                stats.case_time += row.get("elapsed") or 0.0
+                stats.case_cpu += row.get("cpu") or 0.0
+                if on_row is not None:
+                    on_row(row)
             if bar is not None:
-                bar.update(1)
+                bar.update(len(new))
                 if stats.failed:
                     bar.set_postfix(failed=stats.failed, refresh=False)
-            if on_row is not None:
-                on_row(row)
 
         def batch_done(res, rows_emitted=False):
             if not rows_emitted:
-                for row in res["rows"]:
-                    row_done(row)
+                rows_done(res["rows"])
             if res.get("build_time"):
                 stats.build_times.append(res["build_time"])
             stats.batch_time += res.get("batch_time", 0.0)
@@ -269,7 +274,7 @@ class Sweep:
                     stats.ship_time = time.perf_counter() - t1
                     stats.shipped_bytes = sum(len(b) for b in (functions or {}).values())
                 with interrupt_guard(), _one_blas_thread():
-                    ex.run(self._spec_json, batches, row_done, batch_done, functions)
+                    ex.run(self._spec_json, batches, rows_done, batch_done, functions)
                 raise_if_interrupted()
         except KeyboardInterrupt:
             stats.interrupted = True
