@@ -77,8 +77,10 @@ class Store:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         try:
             self.db = sqlite3.connect(str(self.path), timeout=30.0, isolation_level=None)
-            self.db.execute("PRAGMA journal_mode=WAL")
+            # NORMAL first: in WAL mode a commit (the schema's too) then appends to the log with
+            # no fsync; only checkpoints sync (see the module docstring)
             self.db.execute("PRAGMA synchronous=NORMAL")
+            self.db.execute("PRAGMA journal_mode=WAL")
             self.db.executescript(_SCHEMA)
         except sqlite3.DatabaseError as exc:
             raise InputError("store", str(path), f"an aerotrim study store (SQLite: {exc})") from None
