@@ -32,12 +32,18 @@ COMMAND_MODULES = ["flight", "aeroelastic", "rfa", "manoeuvre", "static", "sweep
 #: problem kind -> "module:function(problem_name, args)" run by ``aerotrim analyse``
 ANALYSE = {
     "rigid_aircraft": "aerotrim.cli.flight:analyse",
+    "flexible_aircraft": "aerotrim.cli.flexible_aircraft:analyse",
     "typical_section": "aerotrim.cli.aeroelastic:analyse",
     "clamped_wing": "aerotrim.cli.aeroelastic:analyse",
     "flexible_wing": "aerotrim.cli.static:analyse",
     "manoeuvre": "aerotrim.cli.manoeuvre:analyse",
     "nastran_modal": "aerotrim.structures.nastran_modal:analyse",
 }
+
+
+#: kinds whose ``analyse`` honours ``--set``
+ANALYSE_SETS = ("rigid_aircraft", "flexible_aircraft", "typical_section", "clamped_wing",
+                "flexible_wing", "manoeuvre")
 
 
 def _jsonable(o):
@@ -69,6 +75,16 @@ def _analyse(args):
         close = difflib.get_close_matches(str(kind), list(ANALYSE), n=1)
         raise InputError("problem kind", kind, (f"did you mean {close[0]!r}? " if close else "")
                          + f"one of {sorted(ANALYSE)} for 'analyse'")
+    if kind != "flexible_aircraft":
+        for flag, value in (("--payloads", args.payloads), ("--max-frequency", args.max_frequency)):
+            if value is not None:
+                raise InputError(flag, value, f"a flexible_aircraft problem ({args.problem} is a {kind}; "
+                                 "the option sets the phugoid locus and the mode list of helios-like "
+                                 "aircraft)")
+    if kind not in ANALYSE_SETS:
+        from .overrides import refuse_set
+        refuse_set(args, f"the {kind} analysis reads its own data files (put the value in a copy "
+                         "of the problem file)")
     module, func = ANALYSE[kind].split(":")
     return getattr(importlib.import_module(module), func)(args)
 
@@ -85,6 +101,11 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _positive(text):
+    from .common import positive_float
+    return positive_float(text)
 
 
 def _version():
@@ -119,12 +140,17 @@ _EPILOG = """examples:
   aerotrim problems                               list the built-in problems
   aerotrim analyse navion                         trim, linearise, modes, pole plot -> ./aerotrim-out/
   aerotrim trim navion --speed 60 --bank-angle 0.5
+  aerotrim trim helios --speed 12.192 --altitude 0 --set payload=150 --json
+  aerotrim analyse helios --set elements=2         trim, named modes, deformed shape, phugoid locus
   aerotrim flutter goland_wing --speeds 100 200 51 --json
   aerotrim rfa goland_wing --method ms --lags 4 --out fit.npz
   aerotrim manoeuvre manoeuvres/navion_pullup --intervals 50
 
 Bad input prints one line naming the field and exits with status 2; Ctrl-C exits with 130.
-Outputs are never overwritten without --force. 'aerotrim COMMAND --help' describes a command."""
+Outputs are never overwritten without --force. 'aerotrim COMMAND --help' describes a command.
+'--set NAME=VALUE' (every command that loads a problem) overrides a problem-file field
+(elements, trim.speed, ...) or a model parameter (payload, stiffness_scale, ...); an unknown
+NAME is an error listing the valid ones."""
 
 
 def build_parser():
@@ -147,12 +173,31 @@ def build_parser():
                                    "write its plots and models to a folder.",
                        epilog="examples:\n  aerotrim analyse navion\n"
                               "  aerotrim analyse goland_wing --out results/ --force\n"
-                              "  aerotrim analyse my_aircraft.toml")
+                              "  aerotrim analyse goland_wing --set n_modes=4 --set density=1.0\n"
+                              "  aerotrim analyse helios --set elements=2       trim, modes, deformed "
+                              "shape, phugoid locus\n"
+                              "  aerotrim analyse helios --set payload=150 --payloads 0,100,227\n"
+                              "  aerotrim analyse my_aircraft.toml\n\n"
+                              "Flexible aircraft (helios): trims at the problem's [trim] condition, "
+                              "prints the trim and the\nnamed modes (rigid-body by flight-mode name, "
+                              "elastic by dominant strain), writes\nNAME_deformed.png (front and top "
+                              "views of the trimmed shape, undeformed dashed),\n"
+                              "NAME_phugoid_locus.png (phugoid against payload, flexible and rigid "
+                              "side by side)\nand NAME_linear.npz. At the problem's 4 elements per "
+                              "panel this takes a few minutes;\n--set elements=2 about a minute.")
     p.add_argument("problem", help="built-in problem name (see 'aerotrim problems') or path to a .toml file")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="folder for plots and models (default: ./aerotrim-out, created if missing)")
     p.add_argument("--force", action="store_true",
                    help="overwrite files of an earlier run in the folder (without it they are an error)")
+    from .overrides import add_set
+    add_set(p)
+    p.add_argument("--payloads", default=None, metavar="M1,M2,...",
+                   help="flexible aircraft: payloads (kg) of the phugoid root locus (default "
+                        "0,50,100,150,200,227)")
+    p.add_argument("--max-frequency", type=_positive, default=None, metavar="W",
+                   help="flexible aircraft: list modes up to W rad/s (default 100; faster ones "
+                        "are counted)")
     p.set_defaults(func=_analyse)
     for name in COMMAND_MODULES:
         try:

@@ -10,6 +10,7 @@ import numpy as np
 from ..errors import InputError
 from .common import (add_force, atomic_path, check_directory, finite_float, out_file, small_count,
                      speeds_triple)
+from .overrides import Overrides, add_set
 
 __all__ = ["register", "flutter_command", "analyse"]
 
@@ -21,6 +22,12 @@ _EPILOG = """examples:
   aerotrim flutter goland_wing --method state-space --rfa ms --lags 4
   aerotrim flutter goland_wing --plot goland_vg.png --force
   aerotrim flutter patil_hale_wing_nonlinear --nonlinear --root-angle 0.02 --gravity
+  aerotrim flutter patil_hale_wing --set n_modes=4 --set GJ=2e4 --speeds 20 40 21
+  aerotrim flutter patil_hale_wing_nonlinear --nonlinear --set elements=4 --set tip_force=5
+
+--set NAME=VALUE: a problem-file field (goland_wing: n_modes, n_elements, EI, GJ, density, ...;
+flexible wings: elements, flight.density, ...) or, with --nonlinear, a parameter of the
+equilibrium (root_angle, density, tip_force, tip_follower_force, tip_moment; the speed is swept).
 
 Flags that do nothing in the chosen mode are refused: --root-angle/--gravity need --nonlinear,
 --inflow needs Peters aerodynamics, --lags needs --rfa, --aero is not used with --rfa."""
@@ -62,6 +69,7 @@ def register(subparsers):
     p.add_argument("--json", action="store_true", help="print the result as one JSON object")
     p.add_argument("--plot", default=None, metavar="FILE", help="save the V-g / V-f plot (.png, .pdf, .svg)")
     add_force(p)
+    add_set(p)
     p.set_defaults(func=flutter_command)
 
 
@@ -124,23 +132,42 @@ def _optional(module, what):
         raise
 
 
+#: parameters of a flexible wing that the nonlinear flutter sweep takes (``--set NAME=VALUE``)
+NONLINEAR_PARAMETERS = ("root_angle", "density", "tip_force", "tip_follower_force", "tip_moment")
+
+
+def wing_parameters(ov, wing, honoured, flags, why):
+    """``--set`` model parameters of a flexible wing the command honours; a flag given too is an
+    error (``flags``: parameter -> (option, value or None))."""
+    params = ov.parameters(wing, honoured=honoured, reason=why)
+    for name, (flag, value) in flags.items():
+        if name in params and value is not None:
+            raise InputError(f"--set {name}", params[name], f"either {flag} or --set {name}, not both")
+    return params
+
+
 def _run(args):
-    from .. import load
     from ..aeroelastic import flutter
-    from ..problems import read_problem
-    kind = read_problem(args.problem)["kind"]
+    ov = Overrides(getattr(args, "set", None), args.problem)
+    kind = ov.kind
     _check_flags(args, kind)
     if args.nonlinear:
         from ..errors import SolveError
         from .static import name_equations
         mod = _optional("aerotrim.beam.aeroelastic", "--nonlinear")
-        wing = mod.as_wing(args.problem)
+        wing = mod.as_wing(ov.load())
+        p = wing_parameters(ov, wing, NONLINEAR_PARAMETERS, {"root_angle": ("--root-angle", args.root_angle)},
+                            "one of " + ", ".join(NONLINEAR_PARAMETERS) + " (the flutter sweep sets the "
+                            "speed: --speeds; gravity: --gravity or --set flight.gravity=true)")
+        root_angle = p.pop("root_angle", args.root_angle or 0.0)
         try:
-            return mod.nonlinear_flutter(wing, root_angle=args.root_angle or 0.0, gravity=args.gravity,
-                                         speeds=_speeds(args, None) if args.speeds is not None else None)
+            return mod.nonlinear_flutter(wing, root_angle=root_angle, gravity=args.gravity,
+                                         speeds=_speeds(args, None) if args.speeds is not None else None,
+                                         **p)
         except SolveError as exc:
             raise name_equations(exc, wing) from None
-    system = load(args.problem)
+    system = ov.load()
+    ov.no_parameters()
     speeds = _speeds(args, system)
     method = args.method or "pk"
     if hasattr(system, "run_flutter"):   # nastran_modal: tabulated QHH of its own
@@ -175,13 +202,13 @@ def flutter_command(args):
 
 def analyse(args):
     """``aerotrim analyse`` for ``typical_section`` and ``clamped_wing`` problems."""
-    from .. import load
     from ..aeroelastic import flutter
-    from ..problems import read_problem
-    stem = Path(str(read_problem(args.problem)["name"])).name
+    ov = Overrides(getattr(args, "set", None), args.problem)
+    stem = Path(str(ov.data["name"])).name
     out = check_directory(args.out or "aerotrim-out", "--out", (f"{stem}_vg.png",),
                           getattr(args, "force", False))
-    system = load(args.problem)
+    system = ov.load()
+    ov.no_parameters()
     if getattr(system, "speeds", None) is None:
         raise InputError(f"{system.name}.speeds", None, "[start, stop, count] in the problem file")
     modal = system.modal

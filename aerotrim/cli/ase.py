@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 from .common import count, positive_float
+from .overrides import Overrides, add_set
 
 __all__ = ["register", "ase_command", "OUTPUTS"]
 
@@ -28,6 +29,10 @@ _EPILOG = """examples:
   aerotrim ase goland_wing --speed 90 --outputs tip,root_bending
   aerotrim ase goland_wing --speed 90 --gust dryden --sigma 1 --scale 762 --outputs tip,root_bending --json
   aerotrim ase goland_wing --speed 120 --gust von_karman --rolloff 300 --outputs tip_accel
+  aerotrim ase goland_wing --speed 90 --set n_modes=4 --set EI=1.2e7   problem-file fields
+
+--set NAME=VALUE sets a problem-file field of the wing (n_modes, EI, GJ, density, ...; the wing
+is rebuilt with it); the wing models have no other parameters.
 
 RMS values are for the gust RMS --sigma (m/s); the filter is driven by unit white noise with a
 one-sided PSD per rad/s. N0 is Rice's zero up-crossing rate (1/s). The speed must be below the
@@ -62,6 +67,7 @@ def register(subparsers):
     p.add_argument("--optimise-roots", "--optimize-roots", action="store_true",
                    help="optimise the lag roots of the fit (slower)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_set(p)
     p.set_defaults(func=ase_command)
 
 
@@ -107,12 +113,13 @@ def _twist_row(modal, y):
 
 def ase_command(args):
     """Run ``aerotrim ase``."""
-    from .. import load
     from ..ase.gust import GustFilter
     from ..lti.random import rms
     from . import emit_json
     names = _outputs(args.outputs)
-    wing = load(args.problem)
+    ov = Overrides(args.set, args.problem)
+    wing = ov.load()
+    ov.no_parameters()
     modal = getattr(wing, "modal", None)
     needed = ("semi_span", "semichord", "mass_per_length", "cg_offset", "inertia_per_length")
     if (modal is None or getattr(modal, "nodes", None) is None or "w" not in getattr(modal, "shapes", {})

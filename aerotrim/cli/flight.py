@@ -1,4 +1,5 @@
-"""Flight-mechanics commands: ``trim``, ``linearize`` and ``analyse`` for rigid aircraft."""
+"""Flight-mechanics commands: ``trim``, ``linearize`` and ``analyse`` for rigid aircraft (and
+``trim``/``linearize`` of flexible aircraft, whose ``analyse`` is in :mod:`.flexible_aircraft`)."""
 
 from __future__ import annotations
 
@@ -6,6 +7,10 @@ from pathlib import Path
 
 from .common import (add_force, atomic_path, check_directory, clean_noise, finite_float,
                      nonnegative_float, out_file, positive_float)
+from .overrides import Overrides, add_set
+
+#: problem kinds that ``trim`` and ``linearize`` take
+AIRCRAFT_KINDS = ("rigid_aircraft", "flexible_aircraft")
 
 _CONDITION_EPILOG = """examples:
   aerotrim {cmd} navion                                   level flight at the problem's [trim] speed
@@ -13,7 +18,24 @@ _CONDITION_EPILOG = """examples:
   aerotrim {cmd} navion --speed 50 --climb-angle 0.05     steady climb (rad)
   aerotrim {cmd} navion --speed 60 --bank-angle 0.5       coordinated turn (rad)
   aerotrim {cmd} navion --speed 60 --load-factor 2 --pull-up
-  aerotrim {cmd} navion --json{extra}"""
+  aerotrim {cmd} navion --set mass=1300 --set Cm_alpha=-0.5   model parameters (kg, 1/rad)
+  aerotrim {cmd} navion --json{extra}
+  aerotrim {cmd} helios --speed 12.192 --altitude 0 --set payload=150 --json
+  aerotrim {cmd} helios --set elements=2 --set stiffness_scale=0.5   a problem field, a parameter
+
+--set NAME=VALUE: NAME is a problem-file field (top-level key such as elements or attitude, or
+TABLE.KEY such as trim.speed or mass.Iyy; the problem is rebuilt with it) or a model parameter
+(payload in kg, stiffness_scale, g, mass, CL_alpha, ...: passed to the trim). A name that is
+both (helios' payload) gives the same trim either way.{flexible}"""
+
+_FLEXIBLE_NOTE = """
+Flexible aircraft (kind flexible_aircraft, e.g. helios): --json adds tip_displacement (m, the
+output tip_deflection: upward displacement of the tip node of tip_member from the undeformed
+shape, body axes), tip_position [x, y, z] (m, body axes x forward, y right, z down),
+root_bending (N m), total_mass (kg), the trimmed flap (rad), throttle (-), alpha_deg and the
+model parameters used. The first trim of a model builds its equations (about 20 s at the
+problem's 4 elements per panel; --set elements=2 halves that)."""
+
 
 
 def _add_condition_flags(p):
@@ -34,21 +56,25 @@ def _add_condition_flags(p):
     p.add_argument("--quaternion", action="store_true",
                    help="quaternion attitude states instead of Euler angles")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout")
+    add_set(p)
 
 
 def register(sub):
     """Add the ``trim`` and ``linearize`` sub-commands."""
     p = sub.add_parser("trim", help="trim an aircraft at a flight condition",
-                       description="Trim a rigid aircraft (exact-derivative Ipopt) at a flight "
-                                   "condition and print states, controls and outputs.",
-                       epilog=_CONDITION_EPILOG.format(cmd="trim", extra=""))
+                       description="Trim a rigid or flexible aircraft (exact derivatives) at a "
+                                   "flight condition and print states, controls and outputs.",
+                       epilog=_CONDITION_EPILOG.format(cmd="trim", extra="", flexible=_FLEXIBLE_NOTE))
     _add_condition_flags(p)
     p.set_defaults(func=cmd_trim)
     p = sub.add_parser("linearize", aliases=["linearise"],
                        help="trim, then linearise exactly; state-space matrices and modes",
                        description="Trim, linearise exactly and print the mode table.",
                        epilog=_CONDITION_EPILOG.format(
-                           cmd="linearize", extra="\n  aerotrim linearize navion --out navion.npz --force"))
+                           cmd="linearize", extra="\n  aerotrim linearize navion --out navion.npz --force",
+                           flexible="\n\nFlexible aircraft: the modes are named rigid-body (phugoid, "
+                                    "dutch roll, ...) or elastic by their dominant strain (wing "
+                                    "bending 1, ...)."))
     _add_condition_flags(p)
     p.add_argument("--out", default=None, metavar="FILE.npz",
                    help="write A, B, C, D and the signal names to this .npz")
@@ -56,13 +82,14 @@ def register(sub):
     p.set_defaults(func=cmd_linearize)
 
 
-def condition_from_args(args, model=None):
-    """The trim condition described by the command-line flags."""
+def condition_from_args(args, model=None, data=None):
+    """The trim condition described by the command-line flags (``data``: the problem dict with
+    the ``--set`` fields applied, for the default [trim] speed)."""
     import aerotrim as at
     from aerotrim.errors import InputError
     speed = args.speed
     if speed is None:
-        speed = _default_speed(args.problem)
+        speed = _default_speed(args.problem if data is None else data)
     if args.pull_up:
         if args.load_factor is None:
             raise InputError("--pull-up", True, "together with --load-factor N")
@@ -79,9 +106,10 @@ def condition_from_args(args, model=None):
 
 
 def _default_speed(problem):
+    """The [trim] speed (m/s) of a problem (name, path or parsed dict)."""
     from aerotrim.errors import InputError
     from aerotrim.problems import read_problem
-    data = read_problem(problem)
+    data = problem if isinstance(problem, dict) else read_problem(problem)
     v = data.get("trim", {}).get("speed") if isinstance(data.get("trim"), dict) else None
     if v is None:
         raise InputError("--speed", None, "an airspeed in m/s (the problem file gives no [trim] speed)")
@@ -90,30 +118,74 @@ def _default_speed(problem):
     return float(v)
 
 
-def _model(args, attitude=None):
-    from aerotrim.aircraft.rigid import from_problem
+def aircraft_setup(args, attitude=None, command=None):
+    """``(model, overrides, parameters)`` of an aircraft problem with the ``--set`` overrides:
+    the model built with the field overrides, and the model-parameter values for the solve."""
     from aerotrim.errors import InputError
-    from aerotrim.problems import read_problem
-    data = read_problem(args.problem)
-    if data["kind"] != "rigid_aircraft":
-        raise InputError("problem kind", data["kind"],
-                         f"'rigid_aircraft' for {args.command} ('aerotrim analyse {args.problem}' "
-                         "runs the analysis of any kind)")
-    if attitude is None:
-        attitude = "quaternion" if getattr(args, "quaternion", False) else "euler"
-    return from_problem(data, attitude=attitude)
+    ov = Overrides(getattr(args, "set", None), args.problem)
+    command = command or args.command
+    if ov.kind not in AIRCRAFT_KINDS:
+        raise InputError("problem kind", ov.kind,
+                         f"one of {', '.join(AIRCRAFT_KINDS)} for {command} ('aerotrim analyse "
+                         f"{args.problem}' runs the analysis of any kind)")
+    if attitude is None and getattr(args, "quaternion", False):
+        attitude = "quaternion"
+    if ov.kind == "rigid_aircraft":
+        from aerotrim.aircraft.rigid import from_problem
+        if ov.fields:
+            ov.load()  # the strict check of the overridden problem (the model is built below)
+        model = from_problem(ov.data, attitude=attitude or "euler")
+    else:
+        if attitude is not None and "attitude" not in ov.fields:
+            ov.fields["attitude"] = attitude
+        model = ov.load(keep=True)  # the slow build and compiled trim kept for the next command
+    return model, ov, ov.parameters(model)
+
+
+def _model(args, attitude=None):
+    return aircraft_setup(args, attitude)[0]
+
+
+def _is_flexible(model):
+    return hasattr(model, "strain_names")
+
+
+def trim_record(model, op, parameters, ov):
+    """The ``aerotrim trim --json`` object: the trim record, alpha in deg too, the overrides, and
+    for a flexible aircraft the tip displacement, the trimmed flap and throttle."""
+    import math
+    d = op.to_dict()
+    if "alpha" in d:
+        d["alpha_deg"] = math.degrees(d["alpha"])
+    if ov.applied:
+        d["overrides"] = dict(ov.applied)
+    if _is_flexible(model):
+        from .flexible_aircraft import flexible_record
+        d.update(flexible_record(model, op))
+    return d
+
+
+def _rigid_text(op, ov):
+    """The rigid trim table, with the ``--set`` overrides under its first line."""
+    lines = clean_noise(str(op)).split("\n")
+    if ov.applied:
+        lines.insert(1, "  --set " + ", ".join(f"{k}={v}" for k, v in ov.applied.items()))
+    return "\n".join(lines)
 
 
 def cmd_trim(args):
     """Run ``aerotrim trim``."""
     import aerotrim as at
     from aerotrim.cli import emit_json
-    model = _model(args)
-    op = at.trim(model, condition_from_args(args))
+    model, ov, params = aircraft_setup(args)
+    op = at.trim(model, condition_from_args(args, data=ov.data), parameters=params)
     if args.json:
-        emit_json(op.to_dict())
+        emit_json(trim_record(model, op, params, ov))
+    elif _is_flexible(model):
+        from .flexible_aircraft import trim_table
+        print(trim_table(model, op, ov))
     else:
-        print(clean_noise(str(op)))
+        print(_rigid_text(op, ov))
     return 0
 
 
@@ -122,20 +194,31 @@ def cmd_linearize(args):
     import aerotrim as at
     from aerotrim.cli import emit_json
     out = out_file(args, "out", "--out", suffixes=(".npz", ".mat"))
-    model = _model(args)
-    op = at.trim(model, condition_from_args(args))
+    model, ov, params = aircraft_setup(args)
+    op = at.trim(model, condition_from_args(args, data=ov.data), parameters=params)
     lin = at.linearize(model, op)
+    modes = lin.modes
+    if _is_flexible(model):
+        from aerotrim.aircraft.flexible import aircraft_modes
+        modes = aircraft_modes(model, lin)
     if out is not None:
         with atomic_path(out) as tmp:
             lin.save(tmp)
     if args.json:
-        d = op.to_dict()
+        d = trim_record(model, op, params, ov)
         d.update(lin.to_dict())
+        d["modes"] = modes.to_list()
         emit_json(d)
     else:
-        print(clean_noise(str(op)))
-        print()
-        print(lin.modes)
+        if _is_flexible(model):
+            from .flexible_aircraft import mode_table, trim_table
+            print(trim_table(model, op, ov))
+            print()
+            print(mode_table(modes))
+        else:
+            print(_rigid_text(op, ov))
+            print()
+            print(modes)
         if out is not None:
             print(f"\nwrote {out}")
     return 0
@@ -206,12 +289,13 @@ def analyse(args):
     name = data["name"]
     files = (f"{name}_poles.png", f"{name}_linear.npz")
     out = check_directory(args.out or "aerotrim-out", "--out", files, getattr(args, "force", False))
-    model = _model(args, attitude="euler")
-    cond = data.get("trim", {})
-    speed = float(cond.get("speed", 0.0)) or _default_speed(args.problem)
-    op = at.trim(model, at.LevelFlight(speed=speed, altitude=float(cond.get("altitude", 0.0))))
+    model, ov, params = aircraft_setup(args, attitude="euler")
+    cond = ov.data.get("trim", {})
+    speed = float(cond.get("speed", 0.0)) or _default_speed(ov.data)
+    op = at.trim(model, at.LevelFlight(speed=speed, altitude=float(cond.get("altitude", 0.0))),
+                 parameters=params)
     lin = at.linearize(model, op)
-    print(clean_noise(str(op)))
+    print(_rigid_text(op, ov))
     print()
     print(lin.modes)
     print()

@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 from .common import add_force, atomic_path, check_directory, count, out_file
+from .overrides import Overrides, add_set
 
 _EPILOG = """examples:
   aerotrim manoeuvre manoeuvres/navion_pullup
   aerotrim manoeuvre manoeuvres/navion_roll --intervals 50 --json
   aerotrim manoeuvre my_spec.toml --plot pullup.png --out pullup.npz --force
+  aerotrim manoeuvre manoeuvres/navion_pullup --set time_guess=3 --set parameters.mass=1300
+
+--set NAME=VALUE sets a field of the spec (time_guess, final_time, method.intervals,
+objective.minimise, ...); the aircraft's model parameters are the spec's [parameters] table, so
+a parameter is set as parameters.NAME (e.g. parameters.mass, kg).
 
 Ctrl-C stops the solve (exit 130); the --plot/--out destinations are checked before solving."""
 
@@ -29,6 +35,8 @@ def register(sub):
     p.add_argument("--intervals", type=count, default=None, metavar="N",
                    help="override the spec's [method] intervals (1 to 100000)")
     add_force(p)
+    add_set(p, "override a field of the spec (time_guess, method.intervals, ...) or a model "
+               "parameter as parameters.NAME (the spec's [parameters] table); repeatable")
     p.set_defaults(func=cmd_manoeuvre)
 
 
@@ -36,15 +44,18 @@ def cmd_manoeuvre(args):
     """Run ``aerotrim manoeuvre`` (outputs checked before the solve, written atomically)."""
     from aerotrim.cli import emit_json
     from aerotrim.errors import InputError
-    from aerotrim.problems import load, read_problem
-    kind = read_problem(args.spec)["kind"]
+    ov = Overrides(args.set, args.spec)
+    kind = ov.kind
     if kind != "manoeuvre":
         raise InputError("problem kind", kind, "'manoeuvre' for 'aerotrim manoeuvre'")
     plot = out_file(args, "plot", "--plot", suffixes=(".png", ".pdf", ".svg", ".jpg"))
     out = out_file(args, "out", "--out", suffixes=(".npz",))
     if plot is not None and out is not None and plot.resolve() == out.resolve():
         raise InputError("--out", str(out), "a file different from --plot")
-    ocp = load(args.spec)
+    if args.intervals is not None and "method.intervals" in ov.applied:
+        raise InputError("--set method.intervals", ov.applied["method.intervals"],
+                         "either --intervals or --set method.intervals, not both")
+    ocp = _load(ov)
     method = ocp.method
     if args.intervals is not None:
         method.intervals = args.intervals
@@ -65,13 +76,23 @@ def cmd_manoeuvre(args):
     return 0
 
 
+def _load(ov):
+    """The manoeuvre of the spec with the ``--set`` fields; a bare model-parameter name is refused
+    (a manoeuvre's parameters are its [parameters] table: ``--set parameters.NAME=VALUE``)."""
+    ocp = ov.load()
+    ov.parameters(ocp.model, honoured=(),
+                  reason="the same as --set parameters.NAME=VALUE: a manoeuvre's model parameters "
+                         "are its spec's [parameters] table")
+    return ocp
+
+
 def analyse(args):
     """``aerotrim analyse <manoeuvre spec>``: solve, then write the plot and trajectories to --out."""
-    from aerotrim.problems import load, read_problem
-    name = read_problem(args.problem)["name"]
+    ov = Overrides(getattr(args, "set", None), args.problem)
+    name = ov.data["name"]
     files = (f"{name}.png", f"{name}.npz")
     out = check_directory(args.out or "aerotrim-out", "--out", files, getattr(args, "force", False))
-    ocp = load(args.problem)
+    ocp = _load(ov)
     sol = ocp.solve()
     with atomic_path(out / files[0]) as tmp:
         sol.plot(tmp)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import sys
 
 from .common import add_force, out_file
+from .overrides import add_set, refuse_set
 
 __all__ = ["register", "optimise_command"]
 
@@ -44,6 +45,9 @@ def register(subparsers):
                    help="plot gauges per zone (start and optimum) and the objective per iteration "
                         "(.png, .pdf, .svg)")
     add_force(p)
+    add_set(p, "refused for a design spec (its design variables are what the optimiser changes "
+               "and its wing problem is rebuilt at every database cycle: edit a copy of the spec "
+               "or of the wing problem)")
     p.set_defaults(func=optimise_command)
 
 
@@ -75,6 +79,8 @@ def optimise_command(args):
     from ..design.study import read_spec, run
     from ..io.output import atomic_path
     from . import emit_json
+    refuse_set(args, "a design spec fixes its wing problem and the optimiser changes its design "
+                     "variables (edit a copy of the spec or of the wing problem file)")
     plot = out_file(args, "plot", "--plot", suffixes=(".png", ".pdf", ".svg"))
     spec = read_spec(args.spec)
     stream = sys.stderr if args.json else sys.stdout

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from .common import add_force, atomic_path, nonnegative_float, out_file, positive_float, small_count
+from .overrides import Overrides, add_set, refuse_set
 
 __all__ = ["register", "rfa_command"]
 
@@ -17,9 +18,11 @@ _EPILOG = """examples:
   aerotrim rfa goland_wing --weighting physical --speed 120 --density 1.225 --optimise-roots
   aerotrim rfa gaf.npz --lags 4 --constraints 1 --out fit.npz --plot fit.png --force
   aerotrim rfa gaf.npz --semichord 0.9144 --json             a GAF file holding only k and Q
+  aerotrim rfa goland_wing --set n_modes=4 --set density=1.0  problem-file fields of the wing
 
 Flags that do nothing are refused: --lags with --roots, --speed/--density without
---weighting physical, --constraint-k without --constraints 2 or 3, --semichord for a problem."""
+--weighting physical, --constraint-k without --constraints 2 or 3, --semichord for a problem, --set for a GAF file
+(it has no problem fields: --set NAME=VALUE sets a problem-file field of a problem SOURCE)."""
 
 
 def register(subparsers):
@@ -60,6 +63,8 @@ def register(subparsers):
     p.add_argument("--out", default=None, metavar="FIT.npz", help="write A0, A1, A2, D, E, R")
     p.add_argument("--plot", default=None, metavar="FILE", help="plot the worst-fitted term")
     add_force(p)
+    add_set(p, "with a problem SOURCE: override a problem-file field of the wing (n_modes, EI, "
+               "density, ...; the wing is rebuilt with it); repeatable")
     p.set_defaults(func=rfa_command)
 
 
@@ -82,14 +87,17 @@ def _source(args):
     if path.suffix == ".npz":
         if not path.is_file():
             raise InputError("SOURCE", args.source, "an existing GAF .npz file or a problem name")
+        refuse_set(args, "a GAF file has no problem fields or model parameters (--set needs a "
+                         "problem SOURCE)")
         return GAF.load(path, semichord=args.semichord), None
     if args.semichord is not None:
         raise InputError("--semichord", args.semichord,
                          "to be left out for a problem SOURCE (the problem defines its semichord)")
-    from .. import load
     from ..aero.strip import gaf as strip_gaf
     from ..ase.flutter import default_k
-    wing = load(args.source)
+    ov = Overrides(args.set, args.source)
+    wing = ov.load()
+    ov.no_parameters()
     if hasattr(wing, "rfa_command"):     # nastran_modal: fits its own tabulated QHH
         return None, wing
     if not hasattr(wing, "modal"):

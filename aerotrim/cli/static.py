@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import SolveError
 from .common import atomic_path, check_directory, finite_float, positive_float
+from .overrides import Overrides, add_set
 
 __all__ = ["register", "static_command", "analyse", "name_equations"]
 
@@ -20,7 +21,13 @@ def register(subparsers):
         description="Nonlinear static aeroelastic equilibrium of a flexible_wing problem: tip "
                     "displacement and twist, root loads.",
         epilog="examples:\n  aerotrim static patil_hale_wing_nonlinear --speed 25 --root-angle 0.02\n"
-               "  aerotrim static patil_hale_wing_nonlinear --speed 25 --root-angle 0 --gravity --json")
+               "  aerotrim static patil_hale_wing_nonlinear --speed 25 --root-angle 0 --gravity --json\n"
+               "  aerotrim static patil_hale_wing_nonlinear --set elements=4 --set tip_force=10\n\n"
+               "--set NAME=VALUE: a problem-file field (elements, inflow_states, flight.speed, "
+               "flight.density, ...)\nor a parameter of the equilibrium: " + ", ".join(
+                   ("speed", "root_angle", "density", "tip_force", "tip_follower_force",
+                    "tip_moment")) + "\n(SI units; speed and root_angle also as --speed, --root-angle; "
+               "not both).")
     p.add_argument("problem", help="built-in problem name or path to a .toml file (kind flexible_wing)")
     p.add_argument("--speed", type=positive_float, default=None, metavar="V",
                    help="airspeed in m/s (default: the problem's [flight] speed)")
@@ -30,18 +37,53 @@ def register(subparsers):
     p.add_argument("--json", action="store_true",
                    help="print one JSON object: tip_displacement [x, y, z] (m, body axes x forward, "
                         "y right, z down), tip_twist (rad, nose up), root_loads")
+    add_set(p)
     p.set_defaults(func=static_command)
 
 
-def _wing(problem):
+#: parameters of a flexible wing that the static solve takes (``--set NAME=VALUE``)
+STATIC_PARAMETERS = ("speed", "root_angle", "density", "tip_force", "tip_follower_force", "tip_moment")
+
+
+def _wing(problem, pairs=()):
+    """``(wing, overrides)``: the flexible wing of ``problem`` built with the ``--set`` fields."""
     from ..beam.aeroelastic import as_wing
     from ..errors import InputError
-    from ..problems import read_problem
-    kind = read_problem(problem)["kind"]
-    if kind != "flexible_wing":
-        raise InputError("problem kind", kind, f"'flexible_wing' for a nonlinear static solve "
-                         f"('aerotrim analyse {problem}' runs the analysis of a {kind})")
-    return as_wing(problem)
+    ov = Overrides(pairs, problem)
+    if ov.kind != "flexible_wing":
+        raise InputError("problem kind", ov.kind, f"'flexible_wing' for a nonlinear static solve "
+                         f"('aerotrim analyse {problem}' runs the analysis of a {ov.kind})")
+    return as_wing(ov.load()), ov
+
+
+def _equilibrium_inputs(args, wing, ov):
+    """Speed, root angle, gravity, density and tip loads of the static solve: flags, ``--set``
+    parameters, else the problem's values."""
+    from .aeroelastic import wing_parameters
+    p = wing_parameters(ov, wing, STATIC_PARAMETERS,
+                        {"speed": ("--speed", getattr(args, "speed", None)),
+                         "root_angle": ("--root-angle", getattr(args, "root_angle", None))},
+                        "one of " + ", ".join(STATIC_PARAMETERS) + " (gravity: --gravity or --set "
+                        "flight.gravity=true)")
+    v = dict(zip(wing.parameter_names, wing.parameter_values))
+    speed = p.pop("speed", v["speed"] if getattr(args, "speed", None) is None else args.speed)
+    angle = p.pop("root_angle", v["root_angle"] if getattr(args, "root_angle", None) is None
+                  else args.root_angle)
+    gravity = True if getattr(args, "gravity", False) else v["gravity"] > 0
+    return speed, angle, gravity, p
+
+
+def _solve(wing, speed, angle, gravity, extra):
+    """The static equilibrium: :func:`aerotrim.beam.aeroelastic.static_aeroelastic` (4 load steps),
+    or the wing's own ``equilibrium`` with the same steps when tip loads are set (the function
+    takes none)."""
+    from ..beam import aeroelastic as ba
+    tips = {k: v for k, v in extra.items() if k.startswith("tip_")}
+    density = extra.get("density")
+    if tips:
+        return wing.equilibrium(speed=speed, root_angle=angle, gravity=gravity, density=density,
+                                steps=4, **tips)
+    return ba.static_aeroelastic(wing, speed=speed, root_angle=angle, gravity=gravity, density=density)
 
 
 def name_equations(exc, wing, speed=None):
@@ -68,13 +110,10 @@ def name_equations(exc, wing, speed=None):
 def static_command(args):
     """Run ``aerotrim static``: solve and print (or emit as JSON) the equilibrium."""
     from . import emit_json
-    from ..beam.aeroelastic import static_aeroelastic
-    wing = _wing(args.problem)
-    speed = wing.parameter_values[0] if args.speed is None else args.speed
-    angle = wing.parameter_values[2] if args.root_angle is None else args.root_angle
+    wing, ov = _wing(args.problem, args.set)
+    speed, angle, gravity, extra = _equilibrium_inputs(args, wing, ov)
     try:
-        eq = static_aeroelastic(wing, speed=speed, root_angle=angle,
-                                gravity=True if args.gravity else wing.parameter_values[3] > 0)
+        eq = _solve(wing, speed, angle, gravity, extra)
     except SolveError as exc:
         raise name_equations(exc, wing, speed) from None
     if args.json:
@@ -118,20 +157,19 @@ def plot_deformed(eq, path):
 
 def analyse(args):
     """``aerotrim analyse`` for ``flexible_wing``: modes, static equilibrium, nonlinear flutter."""
-    from ..beam.aeroelastic import nonlinear_flutter, static_aeroelastic
-    from ..problems import read_problem
-    name = read_problem(args.problem)["name"]
+    from ..beam.aeroelastic import nonlinear_flutter
+    wing, ov = _wing(args.problem, getattr(args, "set", None))
+    name = ov.data["name"]
     files = (f"{name}_deformed.png", f"{name}_vg.png")
     out = check_directory(args.out or "aerotrim-out", "--out", files, getattr(args, "force", False))
-    wing = _wing(args.problem)
+    V, angle, g, extra = _equilibrium_inputs(args, wing, ov)
     modes = wing.modes(n=6)
     print(f"{wing.name}: natural modes of the undeformed wing (in vacuo)")
     print("  mode             rad/s        Hz")
-    for name, w in zip(modes.names, modes.frequencies):
-        print(f"  {name:<14s} {w:9.4f} {w / (2 * np.pi):9.4f}")
-    V, angle, g = wing.parameter_values[0], wing.parameter_values[2], wing.parameter_values[3]
+    for mode, w in zip(modes.names, modes.frequencies):
+        print(f"  {mode:<14s} {w:9.4f} {w / (2 * np.pi):9.4f}")
     try:
-        eq = static_aeroelastic(wing, speed=V, root_angle=angle, gravity=g)
+        eq = _solve(wing, V, angle, g, extra)
     except SolveError as exc:
         raise name_equations(exc, wing, V) from None
     print(eq)
@@ -139,7 +177,7 @@ def analyse(args):
     with atomic_path(shape) as tmp:
         plot_deformed(eq, tmp)
     print(f"deformed shape written to {shape}")
-    res = nonlinear_flutter(wing, root_angle=angle, gravity=g > 0)
+    res = nonlinear_flutter(wing, root_angle=angle, gravity=g, **extra)
     print(res)
     path = out / files[1]
     with atomic_path(path) as tmp:

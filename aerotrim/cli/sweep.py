@@ -19,6 +19,7 @@ from pathlib import Path
 from ..errors import InputError
 from ..io.output import check_destination
 from .common import add_force, atomic_path, check_directory, count
+from .overrides import add_set, refuse_set
 
 __all__ = ["register", "sweep_command"]
 
@@ -29,7 +30,9 @@ _EPILOG = """examples:
   aerotrim sweep studies/navion_envelope --retry-failed       # run the failed cases again
 
 The store (default OUT/NAME.sqlite) is resumed when the command runs again: finished cases are
-skipped. Ctrl-C stops the study (exit status 130) without losing a finished case."""
+skipped. Ctrl-C stops the study (exit status 130) without losing a finished case.
+--set is refused here: a study's fixed problem fields are its [overrides] table and its varied
+ones its [grid], so that the store records what every case was computed with."""
 
 
 def register(subparsers):
@@ -70,6 +73,9 @@ def register(subparsers):
                    help="print one JSON object: name, store, total, ok, failed, ran, skipped, "
                         "wall (s), case_time (s), failures [{inputs, message}]")
     add_force(p)
+    add_set(p, "refused for a study (put fixed problem fields in the spec's [overrides] table and "
+               "varied ones in its [grid]: the store keeps cases by their spec, and a resumed store "
+               "would mix cases computed with and without the override)")
     p.set_defaults(func=sweep_command)
 
 
@@ -86,6 +92,9 @@ def sweep_command(args):
     """Run ``aerotrim sweep``."""
     from . import emit_json
     from ..studies import Sweep
+    refuse_set(args, "a study's fixed problem fields go in its [overrides] table and its varied "
+                     "ones in its [grid] (the store keeps cases by their spec; a resumed store would "
+                     "mix cases computed with and without the override)")
     sweep = Sweep(args.spec)
     plots = sweep.spec.get("plot", []) if args.plot else []
     if args.plot and not plots:
