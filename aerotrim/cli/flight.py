@@ -29,6 +29,7 @@ TABLE.KEY such as trim.speed or mass.Iyy; the problem is rebuilt with it) or a m
 both (helios' payload) gives the same trim either way.{flexible}"""
 
 _FLEXIBLE_NOTE = """
+
 Flexible aircraft (kind flexible_aircraft, e.g. helios): --json adds tip_displacement (m, the
 output tip_deflection: upward displacement of the tip node of tip_member from the undeformed
 shape, body axes), tip_position [x, y, z] (m, body axes x forward, y right, z down),
@@ -39,7 +40,7 @@ problem's 4 elements per panel; --set elements=2 halves that)."""
 
 
 def _add_condition_flags(p):
-    p.add_argument("problem", help="built-in aircraft name (e.g. navion) or path to a .toml file")
+    p.add_argument("problem", help="built-in aircraft name (navion, helios) or path to a .toml file")
     p.add_argument("--speed", type=positive_float, default=None, metavar="V",
                    help="true airspeed, m/s (default: the problem's [trim] speed)")
     p.add_argument("--altitude", type=nonnegative_float, default=0.0, metavar="H",
@@ -73,8 +74,8 @@ def register(sub):
                        epilog=_CONDITION_EPILOG.format(
                            cmd="linearize", extra="\n  aerotrim linearize navion --out navion.npz --force",
                            flexible="\n\nFlexible aircraft: the modes are named rigid-body (phugoid, "
-                                    "dutch roll, ...) or elastic by their dominant strain (wing "
-                                    "bending 1, ...)."))
+                                    "dutch roll, ...) or elastic by their\ndominant strain (wing "
+                                    "bending 1, ...); --json adds the trim keys of 'aerotrim trim'."))
     _add_condition_flags(p)
     p.add_argument("--out", default=None, metavar="FILE.npz",
                    help="write A, B, C, D and the signal names to this .npz")

@@ -190,10 +190,6 @@ class Overrides:
     def __bool__(self):
         return bool(self.pairs)
 
-    @property
-    def file(self):
-        return Path(self.data["_path"]).name
-
     def load(self, keep=False):
         """The problem's model built with the field overrides (``at.load(problem, **fields)``).
 
@@ -217,13 +213,10 @@ class Overrides:
             _KEPT.pop(next(iter(_KEPT)))
         return model
 
-    def _valid(self, parameters=()):
-        names = sorted(self.settable) + [f"{t}.NAME" for t in self._free]
-        return list(parameters), names
-
     def unknown(self, name, text, parameters=()):
         """The :class:`InputError` for a NAME that is neither a field nor a usable parameter."""
-        params, fields = self._valid(parameters)
+        params = list(parameters)
+        fields = sorted(self.settable) + [f"{t}.NAME" for t in self._free]
         close = difflib.get_close_matches(name, params + fields, n=1, cutoff=0.5)
         hint = f"did you mean {close[0]!r}? " if close else ""
         shown = []
