@@ -184,7 +184,7 @@ def build_parser():
                               "views of the trimmed shape, undeformed dashed),\n"
                               "NAME_phugoid_locus.png (phugoid against payload, flexible and rigid "
                               "side by side)\nand NAME_linear.npz. At the problem's 4 elements per "
-                              "panel this takes a few minutes;\n--set elements=2 about a minute.")
+                              "panel this takes 2-3 minutes;\n--set elements=2 under a minute.")
     p.add_argument("problem", help="built-in problem name (see 'aerotrim problems') or path to a .toml file")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="folder for plots and models (default: ./aerotrim-out, created if missing)")
