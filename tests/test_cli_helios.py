@@ -133,6 +133,23 @@ def test_analyse_helios_prints_trim_and_modes_and_draws_shape_and_locus(capsys, 
     assert rc == 2 and "--force" in err
 
 
+def test_linearize_helios_names_its_modes(capsys):
+    rc, out, err = run(capsys, "linearize", "helios", "--set", "elements=2", "--speed", "14", "--json")
+    assert rc == 0, err
+    d = json.loads(out)
+    assert d["airspeed"] == pytest.approx(14.0, abs=1e-9)
+    names = [m["name"] for m in d["modes"]]
+    assert "phugoid" in names and "wing bending 1" in names and "wing torsion 1" in names
+    assert "tip_displacement" in d and np.array(d["A"]).shape[0] == len(d["state_names"])
+
+
+def test_set_of_a_table_field_moves_the_default_trim_speed(capsys):
+    rc, out, _ = run(capsys, "trim", "navion", "--set", "trim.speed=60", "--json")
+    assert rc == 0
+    d = json.loads(out)
+    assert d["airspeed"] == pytest.approx(60.0, abs=1e-9) and d["overrides"] == {"trim.speed": 60.0}
+
+
 @pytest.fixture(autouse=True, scope="module")
 def _forget_kept_models():
     """The CLI keeps built models between in-process commands; drop them after this module."""
