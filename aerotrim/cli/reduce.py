@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from .common import add_force, atomic_path, count, out_file
+from .overrides import add_set, refuse_set
 
 __all__ = ["register", "reduce_command"]
 
@@ -48,6 +49,8 @@ def register(subparsers):
     p.add_argument("--out", default=None, metavar="ROM.npz",
                    help="write the reduced model (.npz or .mat: A, B, C, D, names, hsv, errors)")
     add_force(p)
+    add_set(p, "refused: a saved state-space model has no problem fields or parameters (give "
+               "--set to the 'aerotrim linearize' that writes it)")
     p.set_defaults(func=reduce_command)
 
 
@@ -76,6 +79,8 @@ def reduce_command(args):
     from ..lti.export import load_statespace
     from ..lti.reduce import reduce
     from . import emit_json
+    refuse_set(args, "a saved state-space model has no problem fields or parameters (give --set "
+                     "to the 'aerotrim linearize' that writes it)")
     if args.method != "krylov":
         if args.shifts is not None:
             raise InputError("--shifts", args.shifts, "--method krylov (only Krylov uses shifts)")
