@@ -14,6 +14,8 @@ zero-frequency problem and is the same for every method.
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 
 from ..errors import InputError
@@ -61,23 +63,31 @@ def divergence(system, density=None, max_speed=None):
     return _divergence_speed(system.modal.stiffness, -Ka + E0, rho, max_speed)
 
 
-def flutter(system, method="pk", aero="theodorsen", speeds=None, density=None, n_inflow=6,
+def flutter(system, method=None, aero=None, speeds=None, density=None, n_inflow=None,
             **kw) -> FlutterResult:
-    """Flutter (and divergence) analysis of a typical section or clamped wing.
+    """Flutter (and divergence) analysis of a typical section, a clamped wing or a free-flying
+    flexible aircraft.
 
     Parameters
     ----------
-    system : TypicalSection or ClampedWing
-        From :func:`aerotrim.load` (``kind = "typical_section"`` / ``"clamped_wing"``).
+    system : TypicalSection, ClampedWing or FlexibleAircraft
+        From :func:`aerotrim.load` (``kind = "typical_section"`` / ``"clamped_wing"`` /
+        ``"flexible_aircraft"``). A flexible aircraft is trimmed in level flight at every speed
+        and its exact linearisation analysed with the rigid-body degrees of freedom
+        ``constrain`` held (:func:`aerotrim.aircraft.flexible_flutter.flexible_flutter`: keywords
+        ``constrain``, ``altitude``, ``parameters``, ...; its aerodynamics are the model's own, so
+        ``method`` may only be ``"state-space"`` and ``aero``, ``density``, ``n_inflow`` are not
+        taken).
     method : {"pk", "k", "state-space"}
+        Default ``"pk"``.
     aero : str
-        ``"theodorsen"``, ``"peters"``, ``"jones"``, ``"quasi-steady"`` or ``"steady"``.
+        ``"theodorsen"`` (default), ``"peters"``, ``"jones"``, ``"quasi-steady"`` or ``"steady"``.
     speeds : (start, stop, count) or array
         Airspeeds (m/s).
     density : float, optional
         Air density (kg/m^3), default the system's.
     n_inflow : int
-        Peters inflow states.
+        Peters inflow states (default 6).
     **kw
         Passed to the method's sweep (``tol``, ``maxiter``, ``refine``; ``n_k`` for the k method).
 
@@ -87,6 +97,20 @@ def flutter(system, method="pk", aero="theodorsen", speeds=None, density=None, n
         ``damping`` is ``g`` (negative stable) for every method; ``flutter_speed`` None when
         no flutter occurs in the range (a result, not an error).
     """
+    # a FlexibleAircraft exists only once its module is loaded: no import for the other systems
+    flexible = sys.modules.get("aerotrim.aircraft.flexible")
+    if flexible is not None and isinstance(system, flexible.FlexibleAircraft):
+        from ..aircraft.flexible_flutter import flexible_flutter
+        if method not in (None, "state-space"):
+            raise InputError("method", method, "'state-space' (or none) for a flexible aircraft")
+        for name, value in (("aero", aero), ("density", density), ("n_inflow", n_inflow)):
+            if value is not None:
+                raise InputError(name, value, "none for a flexible aircraft (its aerodynamics and "
+                                 "the ISA density of the trim altitude are the model's own)")
+        return flexible_flutter(system, speeds=speeds, **kw)
+    method = "pk" if method is None else method
+    aero = "theodorsen" if aero is None else aero
+    n_inflow = 6 if n_inflow is None else n_inflow
     from ..aero.strip import AERO_KINDS
     if method not in METHODS:
         raise InputError("method", method, f"one of {METHODS}")

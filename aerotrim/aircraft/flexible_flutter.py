@@ -1,0 +1,633 @@
+"""Flutter of a free-flying flexible aircraft with chosen rigid-body degrees of freedom held
+(seed 001, W. Su / NAST: "Comparison of flutter modes with rigid-body constraints").
+
+    import aerotrim as at
+    ac = at.load("patil_flying_wing")
+    free = at.flutter(ac, speeds=(20.0, 40.0, 11))                     # free flight
+    clamped = at.flutter(ac, constrain="all", speeds=(20.0, 40.0, 11))  # wind-tunnel clamp
+    print(at.aircraft.flexible_flutter.flutter_table(ac, speeds=(20.0, 40.0, 11)))
+
+At every speed of the sweep the *free* aircraft is trimmed in level flight (:func:`aerotrim.trim`,
+continuation: each trim warm-started from the nearest one already found) and linearised exactly; the chosen
+rigid-body degrees of freedom are then held at that trim and the eigenvalues of what remains are
+the aeroelastic roots. Every case is therefore trimmed, as in seed 001's table.
+
+Rigid-body degrees of freedom (names of ``constrain``; body axes x forward, y right, z down)::
+
+    surge   u (m/s)   with north      sway  v (m/s)   with east      plunge  w (m/s)  with altitude
+    roll    p (rad/s) with phi        pitch q (rad/s) with theta     yaw     r (rad/s) with psi
+
+``constrain`` lists the degrees of freedom *held*; ``()`` is free flight and ``"all"`` holds all six
+(the aircraft clamped at its trimmed state, the wind-tunnel model of seed 001). Seed 001's four
+cases are :data:`SEED001_CASES`.
+
+Holding a degree of freedom, exactly: the linearised equations are the implicit pencil
+``F_xdot dx' + F_x dx = 0`` of the model (:func:`aerotrim.linearize.jacobians`, algorithmic
+derivatives, the blocks ``F_xdot``, ``F_x`` only), one row per state. The quaternion's unit norm is eliminated as in
+:func:`aerotrim.linearize` (``dx = T dx_r``, the dependent state's kinematic row dropped); the
+attitude perturbation is then changed to 3-2-1 Euler perturbations ``(dphi, dtheta, dpsi) = T_a dq``
+(``T_a`` the exact Jacobian of the ``phi, theta, psi`` outputs, applied to the columns and, as
+``T_a`` on the left, to the three attitude kinematic rows). A held degree of freedom then removes
+the column of its velocity state and of its kinematic partner (their perturbations are zero) and
+the two rows of their equations (the body force or moment equation is carried by the reaction of
+the support, the kinematic equation is void); the elastic rows keep their coupling with all free
+states, in particular the generalised mass coupling of strain and body accelerations. With nothing
+held the roots are those of :func:`aerotrim.linearize`. The translations are held in body axes; the
+partner of a body translation is the Earth coordinate it moves in level flight (``north``, ``east``,
+``altitude``): a held plunge with a free surge at a trim pitch angle ``theta0`` neglects only the
+density change of the climb ``u sin(theta0)`` (``d rho / dh``, a neutral integrator otherwise).
+
+Modes are named as :func:`aerotrim.aircraft.flexible.aircraft_modes` does: a mode is *elastic* when
+the kinetic energy of its strain rates exceeds that of its body velocities, named after its
+dominant strain (``"wing bending 1"``, ``"wing torsion 1"``, ...; numbered by frequency among the
+elastic modes of that constrained system); rigid-body modes get flight-mode names (phugoid, short
+period, dutch roll, ...). Flutter is the first *oscillatory elastic* root whose real part crosses
+zero (its damping ``g = 2 Re(s)/|s|`` exceeds :data:`ONSET` = 1e-6, refined by Brent's method on
+re-trimmed points); divergence a *real* elastic root crossing zero; rigid-body roots crossing zero (an unstable phugoid or spiral) are not flutter: they are
+listed in :attr:`FlightFlutterResult.rigid_crossings`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..aeroelastic.result import FlutterResult
+from ..aeroelastic.tracking import check_speeds, damping_g, pick_branch
+from ..errors import InputError, TrimError
+from ..trim import TrimResult
+from ..modes import Mode, ModeTable, _name_flight_modes, _scaling
+
+__all__ = ["DOFS", "RIGID_DOFS", "SEED001_CASES", "ConstrainedSystem", "constrained_system",
+           "flexible_flutter", "flutter_table", "format_table", "undeformed_state",
+           "FlightFlutterResult", "ONSET"]
+
+#: rigid-body degree of freedom -> (velocity state, kinematic partner state after the Euler change)
+DOFS = {"surge": ("u", "north"), "sway": ("v", "east"), "plunge": ("w", "altitude"),
+        "roll": ("p", "phi"), "pitch": ("q", "theta"), "yaw": ("r", "psi")}
+RIGID_DOFS = tuple(DOFS)
+#: seed 001's table: (case, held degrees of freedom)
+SEED001_CASES = (("fully constrained", RIGID_DOFS),
+                 ("+ plunge", ("surge", "sway", "roll", "pitch", "yaw")),
+                 ("+ pitch and plunge", ("surge", "sway", "roll", "yaw")),
+                 ("free flight", ()))
+_BODY = ("u", "v", "w", "p", "q", "r")
+_ELASTIC_NAMES = {"ext": "wing extension", "twist": "wing torsion", "flap": "wing bending",
+                  "chord": "wing chordwise bending"}
+#: quaternion names in the model's mode groups -> the Euler names that replace them
+_QUAT_TO_EULER = {"q0": (), "q1": ("phi",), "q2": ("theta",), "q3": ("psi",)}
+
+
+def constraint_set(constrain):
+    """The held degrees of freedom as a tuple in :data:`RIGID_DOFS` order.
+
+    ``constrain``: ``"all"``, ``()`` / ``None`` (free flight), one name or an iterable of names of
+    :data:`RIGID_DOFS`. Raises :class:`InputError` naming ``constrain``, the value and the names.
+    """
+    expected = f"'all', () for free flight, or names among {list(RIGID_DOFS)}"
+    if constrain is None:
+        return ()
+    if isinstance(constrain, str):
+        constrain = RIGID_DOFS if constrain == "all" else (constrain,)
+    try:
+        names = list(constrain)
+    except TypeError:
+        raise InputError("constrain", constrain, expected) from None
+    bad = [c for c in names if not (isinstance(c, str) and c in DOFS)]
+    if bad:
+        raise InputError("constrain", constrain, expected)
+    return tuple(d for d in RIGID_DOFS if d in names)
+
+
+@dataclass
+class ConstrainedSystem:
+    """The linearised aircraft with some rigid-body degrees of freedom held: ``dx' = A dx``.
+
+    Attributes
+    ----------
+    A : ndarray (n, n)
+        System matrix (1/s) on :attr:`state_names` (SI units, rad).
+    state_names, units : list of str
+        Remaining states (attitude as ``phi, theta, psi`` when an attitude is held).
+    held : tuple of str
+        Held degrees of freedom (names of :data:`RIGID_DOFS`).
+    removed : list of str
+        States removed by the constraints.
+    mass : ndarray
+        Generalised mass (N, N m per unit acceleration) of (strain accelerations, body
+        accelerations) at the trim, for the kinetic-energy split of the modes.
+    op : TrimResult
+        The trim it is linearised about.
+    groups : dict
+        Mode groups of the remaining states (for flight-mode names).
+    """
+
+    A: np.ndarray
+    state_names: list
+    units: list
+    held: tuple
+    removed: list
+    mass: np.ndarray
+    op: object
+    groups: dict
+    aircraft: object = None
+
+    @property
+    def eigenvalues(self):
+        """Eigenvalues of A (1/s)."""
+        return np.linalg.eigvals(self.A)
+
+    def modes(self):
+        """:class:`aerotrim.modes.ModeTable` of the constrained system, named; every mode carries
+        ``kind`` (``"elastic"`` or ``"rigid"``) and ``raw`` (its eigenvector in SI units)."""
+        return _named_modes(self)
+
+
+_EULER = ("phi", "theta", "psi")
+
+
+def _jacobians(aircraft):
+    """CasADi Function ``(xdot, x, u, p) -> (F_xdot, F_x, G, h_x of phi, theta, psi)``: the blocks
+    this analysis needs. The full :func:`aerotrim.linearize.jacobians` is used when the model
+    already holds it (after an ``at.linearize``); else this smaller one is built once and cached
+    on the model (about 40 % less build time: no control, parameter, disturbance or output
+    Jacobians)."""
+    import casadi as ca
+    cache = aircraft._cache
+    if "jacobians" in cache:
+        if "flutter_jacobians_full" not in cache:
+            out = [aircraft.output_names.index(s) for s in _EULER]
+            xd, x, u, p = (ca.MX.sym(k, n) for k, n in (("xd", aircraft.nx), ("x", aircraft.nx),
+                                                        ("u", aircraft.nu), ("p", aircraft.npar)))
+            J = cache["jacobians"](xd, x, u, p)
+            cache["flutter_jacobians_full"] = ca.Function(
+                "flutter_jacobians_full", [xd, x, u, p], [J[0], J[1], J[8], J[5][out, :]])
+        return cache["flutter_jacobians_full"]
+    if "flutter_jacobians" not in cache:
+        xd, x, u, p = aircraft.xdot, aircraft.x, aircraft.u, aircraft.p
+        F = aircraft.residual(xd, x, u, p)
+        y = aircraft.outputs_implicit(xd, x, u, p)
+        out = [aircraft.output_names.index(s) for s in _EULER]
+        h = ca.vertcat(*[y[i] for i in out])
+        cache["flutter_jacobians"] = ca.Function(
+            "flutter_jacobians", [xd, x, u, p],
+            [ca.jacobian(F, xd), ca.jacobian(F, x), ca.jacobian(aircraft.invariants(x), x),
+             ca.jacobian(h, x)])
+    return cache["flutter_jacobians"]
+
+
+def constrained_system(aircraft, op, constrain=()):
+    """Exact linearisation of ``aircraft`` about the trim ``op`` with ``constrain`` held.
+
+    See the module docstring for how a degree of freedom is held. Returns a
+    :class:`ConstrainedSystem`.
+    """
+    from ..linearize import _invariant_reduction
+    held = constraint_set(constrain)
+    names = list(aircraft.state_names)
+    nx = len(names)
+    E, F, G, hx = (np.array(b, float) for b in _jacobians(aircraft)(op.xdot, op.x, op.u, op.p))
+    G = G.reshape(-1, nx)
+    if np.any(np.abs(E).max(axis=0) == 0.0):
+        raise InputError("aircraft", aircraft.name, "a flexible aircraft whose every state "
+                         "derivative appears in its equations")
+    # unscaled generalised mass of (strain accelerations, body accelerations): rows of F_xdot
+    mass_names = [s + "_dot" for s in aircraft.strain_names] + list(_BODY)
+    mi = [names.index(s) for s in mass_names]
+    scale = np.array([aircraft._row_unscale[s] for s in mass_names])
+    M = scale[:, None] * E[np.ix_(mi, mi)]
+    # unit quaternion norm: dx = T dx_r, the dependent state's (kinematic) row dropped
+    T, keep, _ = _invariant_reduction(G, nx)
+    E, F = E[keep] @ T, F[keep] @ T
+    names_r = [names[i] for i in keep]
+    groups = {k: tuple(v) for k, v in aircraft.mode_groups.items()}
+    attitude_held = any(d in held for d in ("roll", "pitch", "yaw"))
+    quat = [s for s in ("q1", "q2", "q3") if s in names_r]
+    if attitude_held and aircraft.flight.attitude == "quaternion":
+        # Euler perturbations (dphi, dtheta, dpsi) = T_a dq_r: columns by T_a^-1, rows by T_a
+        att = [names_r.index(s) for s in quat]
+        Ta = (hx.reshape(3, nx) @ T)[:, att]
+        S, L = np.eye(len(names_r)), np.eye(len(names_r))
+        S[np.ix_(att, att)] = np.linalg.inv(Ta)
+        L[np.ix_(att, att)] = Ta
+        E, F = L @ E @ S, L @ F @ S
+        for i, s in zip(att, ("phi", "theta", "psi")):
+            names_r[i] = s
+        groups = {k: tuple(dict.fromkeys(e for s in v for e in _QUAT_TO_EULER.get(s, (s,))))
+                  for k, v in groups.items()}
+    removed = [s for d in held for s in DOFS[d]]
+    idx = [i for i, s in enumerate(names_r) if s not in removed]
+    E, F = E[np.ix_(idx, idx)], F[np.ix_(idx, idx)]
+    # row equilibration (the model's rows carry 1/EA, 1/m scalings): no effect on the roots
+    d = 1.0 / np.maximum(np.abs(E).max(axis=1), np.abs(F).max(axis=1))
+    A = -sla.lu_solve(sla.lu_factor(d[:, None] * E), d[:, None] * F)
+    state_names = [names_r[i] for i in idx]
+    units = [aircraft.signal(s).unit if s in names else "rad" for s in state_names]
+    return ConstrainedSystem(A, state_names, units, held, removed, M, op, groups, aircraft)
+
+
+def _named_modes(sys):
+    """Elastic / rigid split and names (see the module docstring)."""
+    ac = sys.aircraft
+    names = sys.state_names
+    lam, V = np.linalg.eig(sys.A)
+    speed = float(sys.op.outputs.get("airspeed", 1.0))
+    n = len(ac.strain_names)
+    pos = {s: i for i, s in enumerate(names)}
+    i_rate = [pos[s + "_dot"] for s in ac.strain_names]
+    i_eps = [pos[s] for s in ac.strain_names]
+    jb = [j for j, s in enumerate(_BODY) if s in pos]
+    i_body = [pos[_BODY[j]] for j in jb]
+    K = np.diag(ac.structure.stiffness)
+    kinds = np.array([nm.rsplit("_", 1)[1] for nm in ac.strain_names])
+    M = sys.mass
+    i_m = list(range(n)) + [n + j for j in jb]          # rows of M: strain rates, free body
+    Mf = M[np.ix_(i_m, i_m)]
+    # kinetic energies of the strain rates alone, the body velocities alone, the whole motion;
+    # strain energy in total and by kind (columns: modes)
+    Ve, Vb, Vx = V[i_rate], V[i_body], V[i_eps]
+    quad = lambda X, Q: np.real(np.einsum("im,ij,jm->m", X.conj(), Q, X))
+    t_el = quad(Ve, M[:n, :n])
+    t_rb = quad(Vb, M[n:, n:][np.ix_(jb, jb)]) if jb else np.zeros(len(lam))
+    t_all = quad(np.vstack([Ve, Vb]), Mf)
+    e2 = K[:, None] * np.abs(Vx) ** 2
+    u_kind = {kd: e2[kinds == kd].sum(axis=0) for kd in _ELASTIC_NAMES}
+    u_all = e2.sum(axis=0)
+    rigid, elastic = [], []
+    for i in np.argsort(np.abs(lam)):
+        l = complex(lam[i])
+        if l.imag < -1e-12 * max(1.0, abs(l)):
+            continue
+        if abs(l.imag) <= 1e-12 * max(1.0, abs(l)):
+            l = complex(l.real, 0.0)
+        raw = V[:, i]
+        v = raw * _scaling(sys.units, l, speed) if abs(l) > 1e-9 else raw.copy()
+        k = int(np.argmax(np.abs(v)))
+        v = v / v[k] if abs(v[k]) > 0 else v
+        mode = Mode("", l, v, list(names))
+        mode.raw = raw
+        # strain energy over kinetic energy of the mode (about 1 for a vibration mode in vacuo)
+        mode.strain_energy_ratio = float(u_all[i] / max(t_all[i], 1e-300))
+        if abs(l) > 1e-9 and t_el[i] > t_rb[i]:
+            mode.kind = "elastic"
+            mode.strain_kind = max(_ELASTIC_NAMES, key=lambda kd: u_kind[kd][i])
+            elastic.append(mode)
+        else:
+            mode.kind, mode.strain_kind = "rigid", None
+            rigid.append(mode)
+    _name_flight_modes(rigid, sys.groups, 1e-9)
+    count = {}
+    for mode in sorted(elastic, key=lambda m: m.natural_frequency):
+        count[mode.strain_kind] = count.get(mode.strain_kind, 0) + 1
+        mode.name = f"{_ELASTIC_NAMES[mode.strain_kind]} {count[mode.strain_kind]}"
+    return ModeTable(sorted(rigid + elastic, key=lambda m: m.natural_frequency))
+
+
+def undeformed_state(aircraft, speed, altitude=0.0, parameters=None, controls=None, tol=1e-9):
+    """The undeformed aircraft in straight and level flight at zero angle of attack, as an
+    operating point (a :class:`~aerotrim.trim.TrimResult`, not trimmed).
+
+    Strains at their initial (undeformed) values, rates and inflow zero, ``u = speed`` (m/s), level
+    attitude, ``altitude`` (m), the controls zero unless given. It is an equilibrium only where
+    nothing loads the aircraft: gravity off (``parameters={"g": 0.0}``), no drag (``cd0 = 0``),
+    no camber or flap: then it is the clamped-wing reference state of a linear flutter analysis.
+    Raises :class:`InputError` when a model equation is not satisfied there (residual > ``tol``,
+    the model's row scaling).
+    """
+    from ..conditions import LevelFlight
+    x = aircraft.state_vector({"u": float(speed), "altitude": float(altitude)})
+    u = aircraft.control_vector({c: 0.0 for c in aircraft.control_names})
+    u = aircraft.control_vector(controls or {}, base=u)
+    p = aircraft.parameter_vector(parameters)
+    # the only non-zero rate of the steady state is north' = speed: check every model equation
+    # there (the residual is affine in the rates, so this is the equilibrium test)
+    xdot = np.zeros(aircraft.nx)
+    xdot[aircraft.state_index(aircraft.flight.position[0])] = float(speed)
+    r = np.asarray(aircraft.residual(xdot, x, u, p), float).ravel()
+    res = {f"eq_{s}": float(r[i]) for i, s in enumerate(aircraft.state_names)}
+    worst = max(res, key=lambda k: abs(res[k]))
+    if abs(res[worst]) > tol:
+        raise InputError("undeformed_state", f"residual {worst} = {res[worst]:.3g}",
+                         "an equilibrium (no gravity, drag, camber or flap load: e.g. parameters="
+                         "{'g': 0.0} and cd0 = 0)")
+    return TrimResult(aircraft, LevelFlight(speed=float(speed), altitude=float(altitude)), x, u, p,
+                      xdot, res, "Solve_Succeeded", 0, 0.0, [], "given")
+
+
+# ---------------------------------------------------------------------- result
+@dataclass
+class FlightFlutterResult(FlutterResult):
+    """Flutter of a flexible aircraft with rigid-body degrees of freedom held
+    (:func:`flexible_flutter`); a :class:`aerotrim.FlutterResult` with:
+
+    Attributes
+    ----------
+    constrain : tuple of str
+        Held degrees of freedom (``()`` free flight).
+    flutter_frequency : float or None
+        Flutter frequency (rad/s); :attr:`flutter_frequency_hz` in Hz.
+    flutter_growth : float or None
+        Real part (1/s) of the flutter root at the refined speed (about 0).
+    rigid_crossings : list of dict
+        Rigid-body roots crossing zero along the sweep: ``speed`` (m/s, interpolated), ``mode``,
+        ``eigenvalue`` (1/s, just past the crossing), ``frequency`` (rad/s) and
+        ``strain_energy_ratio`` (strain energy over kinetic energy of the mode: near 0 for a flight
+        mode of a stiff aircraft, about 1 for a vibration mode). Not flutter.
+    unstable_at_first_speed : list of str
+        Modes already unstable at the first speed (elastic and rigid).
+    trims : list of TrimResult
+        The level-flight trims of the sweep (free aircraft).
+    modes : list of ModeTable
+        Named modes of the constrained system at every speed of the sweep.
+    trim_limit : float or None
+        First speed (m/s) that could not be trimmed (the sweep stops there), else None.
+    """
+
+    record_kind = "flight_flutter"
+
+    constrain: tuple = ()
+    flutter_growth: float | None = None
+    rigid_crossings: list = field(default_factory=list)
+    unstable_at_first_speed: list = field(default_factory=list)
+    trims: list = field(default_factory=list, repr=False)
+    modes: list = field(default_factory=list, repr=False)
+    trim_limit: float | None = None
+
+    @property
+    def flutter_frequency_hz(self):
+        """Flutter frequency (Hz), None without flutter."""
+        return None if self.flutter_frequency is None else self.flutter_frequency / (2 * np.pi)
+
+    def to_dict(self):
+        d = super().to_dict()
+        d.update(constrain=list(self.constrain), flutter_frequency_hz=self.flutter_frequency_hz,
+                 flutter_growth=self.flutter_growth, rigid_crossings=self.rigid_crossings,
+                 unstable_at_first_speed=list(self.unstable_at_first_speed),
+                 trim_limit=self.trim_limit)
+        return d
+
+    def __str__(self):
+        held = ", ".join(self.constrain) if self.constrain else "none (free flight)"
+        f = lambda v, unit, fmt=".4g": "none in range" if v is None else f"{v:{fmt}} {unit}"
+        lines = [f"Flutter of a free-flying flexible aircraft (trimmed level flight, exact "
+                 f"linearisation, {self.aero} aerodynamics)",
+                 f"  held DOFs          {held}",
+                 f"  speeds             {self.speeds[0]:.4g} to {self.speeds[-1]:.4g} m/s "
+                 f"({len(self.speeds)} points)",
+                 f"  flutter speed      {f(self.flutter_speed, 'm/s')}",
+                 f"  flutter frequency  {f(self.flutter_frequency, 'rad/s')}"
+                 + ("" if self.flutter_frequency is None else f" ({self.flutter_frequency_hz:.4g} Hz)"),
+                 f"  flutter mode       {self.flutter_mode or '-'}",
+                 f"  divergence speed   {f(self.divergence_speed, 'm/s')}"]
+        if self.unstable_at_first_speed:
+            lines.append(f"  unstable at {self.speeds[0]:.4g} m/s: "
+                         + ", ".join(self.unstable_at_first_speed))
+        for c in self.rigid_crossings:
+            lines.append(f"  rigid-body mode {c['mode']} ({c['frequency'] / (2 * np.pi):.3g} Hz, strain/"
+                         f"kinetic energy {c['strain_energy_ratio']:.2g}) crosses zero at "
+                         f"{c['speed']:.4g} m/s (not flutter)")
+        if self.trim_limit is not None:
+            lines.append(f"  no level-flight trim at {self.trim_limit:.4g} m/s: sweep stopped")
+        return "\n".join(lines)
+
+
+# ---------------------------------------------------------------------- the analysis
+class _Sweep:
+    """Trims and constrained modes along the speed, each trim warm-started from the nearest."""
+
+    def __init__(self, aircraft, held, condition, trim_kw, trims):
+        self.ac, self.held, self.condition, self.kw = aircraft, held, condition, trim_kw
+        self.trims, self.tables = trims, {}
+
+    def trim(self, v, guess=None):
+        """Level-flight trim at ``v`` (m/s), warm-started from the nearest trim already found."""
+        from ..trim import trim
+        v = float(v)
+        if v not in self.trims:
+            cond = self.condition(v)
+            if isinstance(cond, TrimResult):         # an operating point given as it is
+                self.trims[v] = cond
+                return cond
+            if self.trims:
+                guess = self.trims[min(self.trims, key=lambda s: abs(s - v))]
+            self.trims[v] = trim(self.ac, cond, guess=guess, **self.kw)
+        return self.trims[v]
+
+    def modes(self, v):
+        v = float(v)
+        if v not in self.tables:
+            from ..beam.tangent import single_thread
+            op = self.trim(v)
+            with single_thread():          # small dense eigenproblems: one BLAS thread is fastest
+                self.tables[v] = constrained_system(self.ac, op, self.held).modes()
+        return self.tables[v]
+
+
+#: an elastic root is unstable once its damping g = 2 Re(s)/|s| exceeds this: the stiff, undamped
+#: extension roots (|s| ~ 1e4 rad/s) sit at |g| ~ 1e-7 and their sign is rounding noise
+ONSET = 1e-6
+
+
+def _candidate(m, max_frequency):
+    """An elastic root that may flutter: not an extension root (EA is "effectively infinite" in the
+    problem files: those roots are stiff and undamped) and below ``max_frequency`` (rad/s)."""
+    return (m.kind == "elastic" and not m.neutral and m.strain_kind != "ext"
+            and (max_frequency is None or m.natural_frequency <= max_frequency))
+
+
+def _growth(modes, max_frequency, oscillatory=True):
+    """``(largest g - ONSET, mode)`` among the elastic flutter candidates (oscillatory or real
+    roots); > 0 unstable."""
+    best, mode = -np.inf, None
+    for m in modes:
+        if not _candidate(m, max_frequency) or m.is_oscillatory != oscillatory:
+            continue
+        g = float(damping_g(m.eigenvalue)) - ONSET
+        if g > best:
+            best, mode = g, m
+    return best, mode
+
+
+def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, condition=None,
+                     parameters=None, fix=None, guess=None, trims=None, tol=1e-3,
+                     max_frequency=None, n_branches=6, refine=True):
+    """Flutter of a free-flying :class:`~aerotrim.aircraft.flexible.FlexibleAircraft` with the
+    rigid-body degrees of freedom ``constrain`` held at the trim (``at.flutter(aircraft, ...)``).
+
+    Parameters
+    ----------
+    aircraft : FlexibleAircraft
+    constrain : "all", str or iterable of str
+        Held degrees of freedom among ``surge, sway, plunge, roll, pitch, yaw`` (body axes; see
+        the module docstring); ``()`` free flight (default), ``"all"`` clamped at the trim.
+    speeds : (start, stop, count) or array
+        True airspeeds of the sweep (m/s), ascending.
+    altitude : float, optional
+        Altitude (m) of the level-flight trims; default the problem file's ``[trim] altitude``.
+    condition : callable, optional
+        ``speed (m/s) -> Condition`` to trim at instead of ``LevelFlight(speed, altitude)``, or
+        ``speed -> TrimResult``: an operating point used as it is (e.g. :func:`undeformed_state`).
+    parameters, fix : dict, optional
+        Passed to every trim (e.g. ``{"payload": 100.0}`` kg, ``{"g": 0.0}`` m/s^2 for the
+        gravity-free undeformed state).
+    guess : TrimResult or dict, optional
+        Start of the first trim.
+    trims : dict, optional
+        Cache speed (m/s) -> TrimResult, read and filled in place: pass one dict to the analyses
+        of several constraint cases at the same condition (the trims are those of the free
+        aircraft, the same for every case; :func:`flutter_table` does this).
+    tol : float
+        Relative speed tolerance of the refined flutter speed.
+    max_frequency : float, optional
+        Ignore elastic roots above this natural frequency (rad/s). Extension roots (dominant
+        strain ``ext``: stiff, undamped, ``EA`` effectively infinite) are never flutter candidates.
+    n_branches : int
+        Lowest-frequency oscillatory elastic branches tracked for ``damping`` / ``frequency``.
+    refine : bool
+        Refine the crossing by Brent's method on re-trimmed points (else linear interpolation).
+
+    Returns
+    -------
+    FlightFlutterResult
+        ``flutter_speed`` (m/s), ``flutter_frequency`` (rad/s; ``flutter_frequency_hz``),
+        ``flutter_mode`` (elastic mode name at the crossing), ``divergence_speed`` (a real elastic
+        root crossing zero), ``damping`` ``g = 2 Re(s)/|s|`` (negative stable) and ``frequency``
+        (rad/s) of the tracked branches, ``rigid_crossings`` (not flutter), the trims and the named
+        modes of every speed. ``flutter_speed`` is None when no elastic root crosses in the range.
+    """
+    from scipy.optimize import brentq
+    from ..conditions import LevelFlight
+    held = constraint_set(constrain)
+    if speeds is None:
+        raise InputError("speeds", None, "(start, stop, count) airspeeds in m/s")
+    V = check_speeds(tuple(speeds) if isinstance(speeds, list) and len(speeds) == 3 else speeds)
+    if altitude is None:
+        altitude = float(getattr(aircraft, "trim_altitude", 0.0) or 0.0)
+    if condition is None:
+        condition = lambda v: LevelFlight(speed=v, altitude=altitude)
+    kw = {k: v for k, v in (("parameters", parameters), ("fix", fix)) if v}
+    sweep = _Sweep(aircraft, held, condition, kw, {} if trims is None else trims)
+    # the sweep: trims by continuation (each from the last), stopped at the first speed without one
+    trims, trim_limit = [], None
+    for v in V:
+        try:
+            trims.append(sweep.trim(v, guess))
+        except TrimError:
+            trim_limit = float(v)
+            break
+    V = V[:len(trims)]
+    if len(V) < 2:
+        raise InputError("speeds", list(map(float, V)) or speeds,
+                         f"at least two trimmable speeds (no level-flight trim at {trim_limit} m/s)")
+    tables = [sweep.modes(v) for v in V]
+    s_f = np.array([_growth(t, max_frequency)[0] for t in tables])
+    s_d = np.array([_growth(t, max_frequency, oscillatory=False)[0] for t in tables])
+
+    # tracked branches for the V-g diagram
+    first = [m for m in tables[0] if _candidate(m, max_frequency) and m.is_oscillatory]
+    first = sorted(first, key=lambda m: m.natural_frequency)[:n_branches]
+    branch_names = [m.name for m in first]
+    ref = [(m.eigenvalue, m.raw) for m in first]
+    roots = []
+    for t in tables:
+        eigs = np.array([m.eigenvalue for m in t])
+        vecs = np.column_stack([m.raw for m in t])
+        row, taken = [], []
+        for j, (sr, phr) in enumerate(ref):
+            i = pick_branch(eigs, vecs, sr, phr, taken)
+            taken.append(i)
+            row.append(eigs[i])
+            ref[j] = (eigs[i], vecs[:, i])
+        roots.append(row)
+    roots = np.asarray(roots, complex).reshape(len(V), len(first))
+
+    vf = wf = mode = growth = None
+    unstable = [m.name for m in tables[0] if not m.neutral and (
+        m.eigenvalue.real > 0 if m.kind == "rigid" else
+        _candidate(m, max_frequency) and damping_g(m.eigenvalue) > ONSET)]
+    for i in range(len(V) - 1):
+        if s_f[i] <= 0.0 < s_f[i + 1]:
+            lo, hi = float(V[i]), float(V[i + 1])
+            vf = lo + (hi - lo) * (-s_f[i]) / (s_f[i + 1] - s_f[i])
+            if refine:
+                try:
+                    vf = brentq(lambda v: _growth(sweep.modes(v), max_frequency)[0], lo, hi,
+                                xtol=tol * hi)
+                except (ValueError, TrimError):
+                    pass
+            # the root that crossed: of the unstable roots past the crossing, followed back (MAC
+            # of the eigenvectors and closeness of the eigenvalues), the one that was stable and
+            # crosses first; then its continuation at vf
+            g = lambda q: float(damping_g(q.eigenvalue))
+            osc = lambda t: [q for q in t if _candidate(q, max_frequency) and q.is_oscillatory]
+            follow = lambda t, s_ref, ref: t[pick_branch(
+                np.array([q.eigenvalue for q in t]), np.column_stack([q.raw for q in t]), s_ref, ref)]
+            cand_lo = osc(tables[i])
+            pairs = []
+            for q_hi in osc(tables[i + 1]):
+                if g(q_hi) > ONSET:
+                    q_lo = follow(cand_lo, q_hi.eigenvalue, q_hi.raw)
+                    if g(q_lo) <= ONSET:
+                        pairs.append((lo + (hi - lo) * (ONSET - g(q_lo)) / (g(q_hi) - g(q_lo)),
+                                      q_lo, q_hi))
+            if pairs:
+                _, q_lo, q_hi = min(pairs, key=lambda e: e[0])
+                t = (vf - lo) / (hi - lo)
+                m = follow(osc(sweep.modes(vf)), (1 - t) * q_lo.eigenvalue + t * q_hi.eigenvalue,
+                           q_hi.raw)
+            else:                      # no clear partner: the least stable root at vf
+                m = _growth(sweep.modes(vf), max_frequency)[1]
+            wf, mode, growth = float(abs(m.eigenvalue.imag)), m.name, float(m.eigenvalue.real)
+            break
+    vd = None
+    for i in range(len(V) - 1):
+        if s_d[i] <= 0.0 < s_d[i + 1] and np.isfinite(s_d[i]):
+            vd = float(V[i] + (V[i + 1] - V[i]) * (-s_d[i]) / (s_d[i + 1] - s_d[i]))
+            break
+    crossings = []
+    for i in range(len(V) - 1):
+        for m in tables[i + 1]:
+            if m.kind != "rigid" or m.neutral or m.eigenvalue.real <= 0.0:
+                continue
+            before = [q for q in tables[i] if q.kind == "rigid" and q.name == m.name]
+            if before and max(q.eigenvalue.real for q in before) <= 0.0:
+                s0 = max(q.eigenvalue.real for q in before)
+                v = V[i] + (V[i + 1] - V[i]) * (-s0) / (m.eigenvalue.real - s0)
+                crossings.append({"speed": float(v), "mode": m.name,
+                                  "eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag],
+                                  "frequency": float(abs(m.eigenvalue.imag)),
+                                  "strain_energy_ratio": m.strain_energy_ratio})
+    inflow = any(a.inflow_states for a in aircraft.aero.values())
+    return FlightFlutterResult(
+        np.asarray(V, float), damping_g(roots), np.abs(roots.imag), branch_names,
+        None if vf is None else float(vf), wf, mode, vd, "state-space",
+        "peters" if inflow else "quasi-steady", "g",
+        {"altitude": float(altitude), "constrain": list(held)},
+        constrain=held, flutter_growth=growth, rigid_crossings=crossings,
+        unstable_at_first_speed=unstable, trims=trims, modes=tables, trim_limit=trim_limit)
+
+
+def flutter_table(aircraft, speeds, cases=SEED001_CASES, **kw):
+    """Seed 001's comparison: :func:`flexible_flutter` for each ``(case, constrain)`` of ``cases``.
+
+    The level-flight trims are computed once and shared by the cases. Returns a list of
+    ``(case, FlightFlutterResult)``; ``print(format_table(rows))`` prints it.
+    """
+    trims = kw.pop("trims", None)
+    trims = {} if trims is None else trims
+    return [(name, flexible_flutter(aircraft, held, speeds, trims=trims, **kw))
+            for name, held in cases]
+
+
+def format_table(rows):
+    """Seed-001-style table of :func:`flutter_table` rows: case, speed (m/s), frequency (Hz), mode."""
+    lines = [f"{'case':<22s} {'speed m/s':>10s} {'freq Hz':>8s}  mode"]
+    for name, r in rows:
+        if r.flutter_speed is None:
+            lines.append(f"{name:<22s} {'none':>10s} {'-':>8s}  (up to {r.speeds[-1]:.4g} m/s)")
+        else:
+            lines.append(f"{name:<22s} {r.flutter_speed:10.2f} {r.flutter_frequency_hz:8.3f}  "
+                         f"{r.flutter_mode}")
+    return "\n".join(lines)
