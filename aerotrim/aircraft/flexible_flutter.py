@@ -2,10 +2,12 @@
 (seed 001, W. Su / NAST: "Comparison of flutter modes with rigid-body constraints").
 
     import aerotrim as at
+    from aerotrim.aircraft.flexible_flutter import flutter_table, format_table
     ac = at.load("patil_flying_wing")
-    free = at.flutter(ac, speeds=(20.0, 40.0, 11))                     # free flight
-    clamped = at.flutter(ac, constrain="all", speeds=(20.0, 40.0, 11))  # wind-tunnel clamp
-    print(at.aircraft.flexible_flutter.flutter_table(ac, speeds=(20.0, 40.0, 11)))
+    free = at.flutter(ac, speeds=(20.0, 36.0, 9))                      # free flight
+    clamped = at.flutter(ac, constrain="all", speeds=(20.0, 36.0, 9))   # wind-tunnel clamp
+    print(clamped)                     # speed (m/s), frequency (rad/s, Hz), mode, crossings
+    print(format_table(flutter_table(ac, (20.0, 36.0, 9))))            # seed 001's four cases
 
 At every speed of the sweep the *free* aircraft is trimmed in level flight (:func:`aerotrim.trim`,
 continuation: each trim warm-started from the nearest one already found) and linearised exactly; the chosen
@@ -150,32 +152,36 @@ _EULER = ("phi", "theta", "psi")
 
 def _jacobians(aircraft):
     """CasADi Function ``(xdot, x, u, p) -> (F_xdot, F_x, G, h_x of phi, theta, psi)``: the blocks
-    this analysis needs. The full :func:`aerotrim.linearize.jacobians` is used when the model
-    already holds it (after an ``at.linearize``); else this smaller one is built once and cached
-    on the model (about 40 % less build time: no control, parameter, disturbance or output
-    Jacobians)."""
+    this analysis needs, cached on the model.
+
+    ``F_xdot`` and ``F_x`` come from the model's own residual Jacobians when it has them
+    (``aircraft.residual_jacobian()``, shared with the trim's Newton), else from a full
+    :func:`aerotrim.linearize.jacobians` already built (after an ``at.linearize``), else from a
+    Jacobian of the residual built here (no control, parameter, disturbance or output blocks:
+    about 40 % less build time than the full one). ``G`` (invariants) and the Euler-angle rows
+    are small and differentiated here.
+    """
     import casadi as ca
     cache = aircraft._cache
-    if "jacobians" in cache:
-        if "flutter_jacobians_full" not in cache:
-            out = [aircraft.output_names.index(s) for s in _EULER]
-            xd, x, u, p = (ca.MX.sym(k, n) for k, n in (("xd", aircraft.nx), ("x", aircraft.nx),
-                                                        ("u", aircraft.nu), ("p", aircraft.npar)))
-            J = cache["jacobians"](xd, x, u, p)
-            cache["flutter_jacobians_full"] = ca.Function(
-                "flutter_jacobians_full", [xd, x, u, p], [J[0], J[1], J[8], J[5][out, :]])
-        return cache["flutter_jacobians_full"]
-    if "flutter_jacobians" not in cache:
-        xd, x, u, p = aircraft.xdot, aircraft.x, aircraft.u, aircraft.p
+    if "flutter_jacobians" in cache:
+        return cache["flutter_jacobians"]
+    xd, x, u, p = aircraft.xdot, aircraft.x, aircraft.u, aircraft.p
+    y = aircraft.outputs_implicit(xd, x, u, p)
+    h = ca.vertcat(*[y[aircraft.output_names.index(s)] for s in _EULER])
+    small = [ca.jacobian(aircraft.invariants(x), x), ca.jacobian(h, x)]
+    own = getattr(aircraft, "residual_jacobian", None)
+    if own is None and "jacobians" not in cache:
         F = aircraft.residual(xd, x, u, p)
-        y = aircraft.outputs_implicit(xd, x, u, p)
-        out = [aircraft.output_names.index(s) for s in _EULER]
-        h = ca.vertcat(*[y[i] for i in out])
-        cache["flutter_jacobians"] = ca.Function(
-            "flutter_jacobians", [xd, x, u, p],
-            [ca.jacobian(F, xd), ca.jacobian(F, x), ca.jacobian(aircraft.invariants(x), x),
-             ca.jacobian(h, x)])
-    return cache["flutter_jacobians"]
+        fn = ca.Function("flutter_jacobians", [xd, x, u, p],
+                         [ca.jacobian(F, xd), ca.jacobian(F, x)] + small)
+    else:
+        kin = ca.Function("flutter_kinematics", [xd, x, u, p], small)
+        args = [ca.MX.sym(k, n) for k, n in (("xdot", aircraft.nx), ("x", aircraft.nx),
+                                              ("u", aircraft.nu), ("p", aircraft.npar))]
+        blocks = own()(*args)[0:2] if own is not None else cache["jacobians"](*args)[0:2]
+        fn = ca.Function("flutter_jacobians", args, list(blocks) + list(kin(*args)))
+    cache["flutter_jacobians"] = fn
+    return fn
 
 
 def constrained_system(aircraft, op, constrain=()):
