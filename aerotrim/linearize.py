@@ -12,6 +12,8 @@ named, states. The state-space model then has no spurious zero eigenvalue.
 
 from __future__ import annotations
 
+import contextlib
+
 import casadi as ca
 import numpy as np
 import scipy            # scipy.linalg loads on first use (scipy imports submodules lazily)
@@ -23,33 +25,67 @@ from .modes import modal_analysis
 __all__ = ["Linearization", "linearize", "jacobians"]
 
 
-def jacobians(model, state_blocks=True):
+def jacobians(model, state_blocks=True, disturbances=True):
     """CasADi Function ``(xdot, x, u, p) -> (F_xdot, F_x, F_u, F_p, h_xdot, h_x, h_u, h_p, G, F_w, h_w)``.
 
     ``F_w`` and ``h_w`` are the Jacobians with respect to the disturbances, at ``w = 0``. With
     ``state_blocks=False`` the two large blocks ``F_xdot`` and ``F_x`` are left out (empty), for
-    models that assemble them faster themselves (:meth:`state_jacobians`, see :func:`linearize`).
+    models that assemble them faster themselves (:meth:`state_jacobians`, see :func:`linearize`);
+    with ``disturbances=False`` ``F_w`` and ``h_w`` are left out (empty, ``nx x 0`` and ``ny x 0``).
+    A model with its own residual Jacobians (``model.residual_jacobian()``, e.g. the free-flying
+    flexible aircraft, whose trim builds them) supplies ``F_xdot`` and ``F_x`` from there.
     """
-    key = "jacobians" if state_blocks else "jacobians_inputs"
-    if key not in model._cache:
+    key = ("jacobians" if state_blocks else "jacobians_inputs") + ("" if disturbances else "_nw")
+    if key in model._cache:
+        return model._cache[key]
+    names_in = ["xdot", "x", "u", "p"]
+    names_out = ["F_xdot", "F_x", "F_u", "F_p", "h_xdot", "h_x", "h_u", "h_p", "G", "F_w", "h_w"]
+    own = getattr(model, "residual_jacobian", None)
+    xd, x, u, p = model.xdot, model.x, model.u, model.p
+    if own is not None:
+        # F's blocks from the model (built once, shared with the trim), the rest differentiated
+        # here in an SX Function of its own, joined by an MX Function
+        if "jacobians_outputs" not in model._cache:
+            h = model.outputs_implicit(xd, x, u, p)
+            model._cache["jacobians_outputs"] = ca.Function(
+                "jacobians_outputs", [xd, x, u, p],
+                [ca.jacobian(h, v) for v in (xd, x, u, p)] + [ca.jacobian(model.invariants(x), x)])
+        args = [ca.MX.sym(k, n) for k, n in zip(names_in, (model.nx, model.nx, model.nu, model.npar))]
+        F_xd, F_x, F_u, F_p = own()(*args)
+        if not state_blocks:
+            F_xd, F_x = ca.MX(0, 0), ca.MX(0, 0)
+        outs = [F_xd, F_x, F_u, F_p] + list(model._cache["jacobians_outputs"](*args))
+        outs += (list(_disturbance_jacobians(model)(*args)) if disturbances and model.nw
+                 else [ca.MX(model.nx, 0), ca.MX(model.ny, 0)])
+        model._cache[key] = ca.Function(key, args, outs, names_in, names_out)
+        return model._cache[key]
+    F = model.residual(xd, x, u, p)
+    h = model.outputs_implicit(xd, x, u, p)
+    g = model.invariants(x)
+    outs = [ca.jacobian(F, v) if state_blocks or k >= 2 else ca.SX(0, 0)
+            for k, v in enumerate((xd, x, u, p))]
+    outs += [ca.jacobian(h, v) for v in (xd, x, u, p)]
+    outs.append(ca.jacobian(g, x))
+    if disturbances and model.nw:
+        outs += list(_disturbance_jacobians(model)(xd, x, u, p))
+    else:
+        outs += [ca.SX(model.nx, 0), ca.SX(model.ny, 0)]
+    model._cache[key] = ca.Function(key, [xd, x, u, p], outs, names_in, names_out)
+    return model._cache[key]
+
+
+def _disturbance_jacobians(model):
+    """CasADi Function ``(xdot, x, u, p) -> (F_w, h_w)`` at ``w = 0`` (cached)."""
+    if "jacobians_w" not in model._cache:
         xd, x, u, p = model.xdot, model.x, model.u, model.p
-        F = model.residual(xd, x, u, p)
-        h = model.outputs_implicit(xd, x, u, p)
-        g = model.invariants(x)
-        outs = [ca.jacobian(F, v) if state_blocks or k >= 2 else ca.SX(0, 0)
-                for k, v in enumerate((xd, x, u, p))]
-        outs += [ca.jacobian(h, v) for v in (xd, x, u, p)]
-        outs.append(ca.jacobian(g, x))
         w = ca.SX.sym("w", model.nw)
         wz = ca.DM.zeros(model.nw)
-        Fw = ca.jacobian(model.residual_w(xd, x, u, w, p), w) if model.nw else ca.SX(model.nx, 0)
-        hw = ca.jacobian(model.outputs_implicit_w(xd, x, u, w, p), w) if model.nw \
-            else ca.SX(model.ny, 0)
-        outs += [ca.substitute(Fw, w, wz), ca.substitute(hw, w, wz)]
-        model._cache[key] = ca.Function(
-            key, [xd, x, u, p], outs, ["xdot", "x", "u", "p"],
-            ["F_xdot", "F_x", "F_u", "F_p", "h_xdot", "h_x", "h_u", "h_p", "G", "F_w", "h_w"])
-    return model._cache[key]
+        Fw = ca.jacobian(model.residual_w(xd, x, u, w, p), w)
+        hw = ca.jacobian(model.outputs_implicit_w(xd, x, u, w, p), w)
+        model._cache["jacobians_w"] = ca.Function(
+            "jacobians_w", [xd, x, u, p], [ca.substitute(Fw, w, wz), ca.substitute(hw, w, wz)],
+            ["xdot", "x", "u", "p"], ["F_w", "h_w"])
+    return model._cache["jacobians_w"]
 
 
 class Linearization(Record):
@@ -63,7 +99,8 @@ class Linearization(Record):
         Sensitivities of state derivatives and outputs to the model parameters.
     Bw, Dw : ndarray
         Disturbance input matrices (``dx' = ... + Bw dw``, ``dy = ... + Dw dw``), columns named by
-        ``disturbance_names``.
+        ``disturbance_names``; computed on first use (the Jacobians by the disturbances are
+        built then: for a flexible aircraft with a wind per strip they cost as much as ``A``).
     state_names, input_names, output_names : list of str
     op : TrimResult
         The operating point.
@@ -71,17 +108,37 @@ class Linearization(Record):
 
     record_kind = "linearization"
 
-    def __init__(self, model, op, A, B, C, D, Bp, Dp, state_names, eliminated, Bw=None, Dw=None):
+    def __init__(self, model, op, A, B, C, D, Bp, Dp, state_names, eliminated, Bw=None, Dw=None,
+                 disturbances=None):
         self.model, self.op = model, op
         self.A, self.B, self.C, self.D, self.Bp, self.Dp = A, B, C, D, Bp, Dp
-        self.Bw = np.zeros((A.shape[0], 0)) if Bw is None else Bw
-        self.Dw = np.zeros((C.shape[0], 0)) if Dw is None else Dw
-        self.disturbance_names = list(model.disturbance_names) if Bw is not None else []
+        # disturbances: a callable () -> (Bw, Dw), evaluated on first use of Bw or Dw (their
+        # Jacobians cost as much as the state blocks for a flexible aircraft with per-strip gusts)
+        self._disturbances = disturbances if Bw is None else None
+        if Bw is None and disturbances is None:
+            Bw, Dw = np.zeros((A.shape[0], 0)), np.zeros((C.shape[0], 0))
+        self._Bw, self._Dw = Bw, Dw
+        self.disturbance_names = (list(model.disturbance_names)
+                                  if Bw is not None or disturbances is not None else [])
         self.state_names = state_names
         self.input_names = list(model.control_names)
         self.output_names = list(model.output_names)
         self.eliminated = eliminated
         self._modes = None
+
+    @property
+    def Bw(self):
+        """Disturbance input matrix (``dx' = ... + Bw dw``), columns ``disturbance_names``."""
+        if self._Bw is None:
+            self._Bw, self._Dw = self._disturbances()
+        return self._Bw
+
+    @property
+    def Dw(self):
+        """Disturbance feedthrough (``dy = ... + Dw dw``)."""
+        if self._Dw is None:
+            self._Bw, self._Dw = self._disturbances()
+        return self._Dw
 
     @property
     def eigenvalues(self):
@@ -203,62 +260,85 @@ def linearize(model, op, x=None, u=None, p=None, xdot=None):
     # (F_xdot, F_x) or None where its assembly does not apply
     hook = getattr(model, "state_jacobians", None)
     blocks = hook(xdot, x, u, p) if hook is not None else None
-    J = [np.array(v) for v in jacobians(model, state_blocks=blocks is None)(xdot, x, u, p)]
-    Fxd, Fx, Fu, Fp, hxd, hx, hu, hp, G, Fw, hw = J
+    # (a model with its own residual Jacobians, ``residual_jacobian()``, gets them through
+    # :func:`jacobians`: built once and shared with its trim)
+    J = [np.array(v) for v in jacobians(model, state_blocks=blocks is None,
+                                         disturbances=False)(xdot, x, u, p)]
+    Fxd, Fx, Fu, Fp, hxd, hx, hu, hp, G, _, _ = J
     if blocks is not None:
         Fxd, Fx = (np.asarray(b, float) for b in blocks)
     nx = model.nx
-    Fw = Fw.reshape(nx, model.nw)
-    hw = hw.reshape(model.ny, model.nw)
-    G = G.reshape(-1, nx)
-    dif, alg = _differential_states(Fxd, model)
-    if alg:
-        # descriptor form (index 1): states whose derivative appears nowhere (a massless node, inertia
-        # lumped elsewhere) are algebraic; the rows of F that carry no derivative determine them,
-        # dx_a = S [dx_d; du; dp; dw], and the differential rows give the regular model on dx_d
-        Q, _ = scipy.linalg.qr(Fxd[:, dif])
-        Q1, Q2 = Q[:, :len(dif)], Q[:, len(dif):]
-        Ma = Q2.T @ Fx[:, alg]
-        if np.linalg.matrix_rank(Ma) < len(alg):
-            raise InputError("model", model.name, "a descriptor system of index 1 (the algebraic "
-                             "equations must determine the algebraic states "
-                             f"{[model.state_names[i] for i in alg]})")
-        rest = np.hstack([Fx[:, dif], Fu, Fp, Fw])
-        S = -np.linalg.solve(Ma, Q2.T @ rest)
-        eff = rest + Fx[:, alg] @ S                      # F's sensitivities with dx_a eliminated
-        if np.abs(hxd[:, alg]).max(initial=0.0) > 0.0:
-            raise InputError("model", model.name, "outputs that do not use the derivatives of the "
-                             f"algebraic states {[model.state_names[i] for i in alg]}")
-        lu = scipy.linalg.lu_factor(Q1.T @ Fxd[:, dif])
-        nd, nu, npar = len(dif), model.nu, model.npar
-        blocks = -scipy.linalg.lu_solve(lu, Q1.T @ eff)
-        A, B, Bp, Bw = np.split(blocks, np.cumsum([nd, nu, npar]), axis=1)
-        Sx, Su, Sp, Sw = np.split(S, np.cumsum([nd, nu, npar]), axis=1)
-        hxa = hx[:, alg]
-        C = hx[:, dif] + hxa @ Sx + hxd[:, dif] @ A
-        D = hu + hxa @ Su + hxd[:, dif] @ B
-        Dp = hp + hxa @ Sp + hxd[:, dif] @ Bp
-        Dw = hw + hxa @ Sw + hxd[:, dif] @ Bw
-        G = G[:, dif] + G[:, alg] @ Sx
-        sub = dif
-    else:
-        lu = scipy.linalg.lu_factor(Fxd)
-        A = -scipy.linalg.lu_solve(lu, Fx)
-        B = -scipy.linalg.lu_solve(lu, Fu)
-        Bp = -scipy.linalg.lu_solve(lu, Fp)
-        Bw = -scipy.linalg.lu_solve(lu, Fw)
-        C = hx + hxd @ A
-        D = hu + hxd @ B
-        Dp = hp + hxd @ Bp
-        Dw = hw + hxd @ Bw
-        sub = list(range(nx))
-    T, keep, dep = _invariant_reduction(G, len(sub))
-    P = np.zeros((len(keep), len(sub)))
-    P[range(len(keep)), keep] = 1.0
-    names = [model.state_names[sub[i]] for i in keep]
-    eliminated = [model.state_names[sub[i]] for i in dep] + [model.state_names[i] for i in alg]
-    return Linearization(model, op, P @ A @ T, P @ B, C @ T, D, P @ Bp, Dp, names, eliminated,
-                         Bw=P @ Bw, Dw=Dw)
+
+    def disturbance_blocks():
+        Fw, hw = (np.array(v) for v in _disturbance_jacobians(model)(xdot, x, u, p))
+        return Fw.reshape(nx, model.nw), hw.reshape(model.ny, model.nw)
+
+    # one BLAS thread for the dense algebra of a large model: with two OpenBLAS threads on a loaded
+    # 2-core machine the 109-state Helios' SVD took 0.37 s (spin-waiting), with one a few ms
+    threads = contextlib.nullcontext
+    if nx > 50:
+        from .beam.tangent import single_thread as threads
+    with threads():
+        G = G.reshape(-1, nx)
+        dif, alg = _differential_states(Fxd, model)
+        if alg:
+            # descriptor form (index 1): states whose derivative appears nowhere (a massless node,
+            # inertia lumped elsewhere) are algebraic; the rows of F that carry no derivative
+            # determine them, dx_a = S [dx_d; du; dp; dw], and the differential rows give the
+            # regular model on dx_d
+            Fw, hw = (disturbance_blocks() if model.nw
+                      else (np.zeros((nx, 0)), np.zeros((model.ny, 0))))
+            Q, _ = scipy.linalg.qr(Fxd[:, dif])
+            Q1, Q2 = Q[:, :len(dif)], Q[:, len(dif):]
+            Ma = Q2.T @ Fx[:, alg]
+            if np.linalg.matrix_rank(Ma) < len(alg):
+                raise InputError("model", model.name, "a descriptor system of index 1 (the algebraic "
+                                 "equations must determine the algebraic states "
+                                 f"{[model.state_names[i] for i in alg]})")
+            rest = np.hstack([Fx[:, dif], Fu, Fp, Fw])
+            S = -np.linalg.solve(Ma, Q2.T @ rest)
+            eff = rest + Fx[:, alg] @ S                      # F's sensitivities with dx_a eliminated
+            if np.abs(hxd[:, alg]).max(initial=0.0) > 0.0:
+                raise InputError("model", model.name, "outputs that do not use the derivatives of the "
+                                 f"algebraic states {[model.state_names[i] for i in alg]}")
+            lu = scipy.linalg.lu_factor(Q1.T @ Fxd[:, dif])
+            nd, nu, npar = len(dif), model.nu, model.npar
+            blocks = -scipy.linalg.lu_solve(lu, Q1.T @ eff)
+            A, B, Bp, Bw = np.split(blocks, np.cumsum([nd, nu, npar]), axis=1)
+            Sx, Su, Sp, Sw = np.split(S, np.cumsum([nd, nu, npar]), axis=1)
+            hxa = hx[:, alg]
+            C = hx[:, dif] + hxa @ Sx + hxd[:, dif] @ A
+            D = hu + hxa @ Su + hxd[:, dif] @ B
+            Dp = hp + hxa @ Sp + hxd[:, dif] @ Bp
+            Dw = hw + hxa @ Sw + hxd[:, dif] @ Bw
+            G = G[:, dif] + G[:, alg] @ Sx
+            sub = dif
+            disturbances = None
+        else:
+            lu = scipy.linalg.lu_factor(Fxd)
+            A = -scipy.linalg.lu_solve(lu, Fx)
+            B = -scipy.linalg.lu_solve(lu, Fu)
+            Bp = -scipy.linalg.lu_solve(lu, Fp)
+            C = hx + hxd @ A
+            D = hu + hxd @ B
+            Dp = hp + hxd @ Bp
+            sub = list(range(nx))
+            Bw = Dw = None
+
+            def disturbances():             # Bw, Dw on first use (see Linearization.Bw)
+                Fw, hw = disturbance_blocks() if model.nw else (np.zeros((nx, 0)),
+                                                                np.zeros((model.ny, 0)))
+                Bw_full = -scipy.linalg.lu_solve(lu, Fw)
+                return P @ Bw_full, hw + hxd @ Bw_full
+        T, keep, dep = _invariant_reduction(G, len(sub))
+        P = np.zeros((len(keep), len(sub)))
+        P[range(len(keep)), keep] = 1.0
+        names = [model.state_names[sub[i]] for i in keep]
+        eliminated = [model.state_names[sub[i]] for i in dep] + [model.state_names[i] for i in alg]
+        if Bw is not None:
+            Bw = P @ Bw
+        return Linearization(model, op, P @ A @ T, P @ B, C @ T, D, P @ Bp, Dp, names, eliminated,
+                             Bw=Bw, Dw=Dw, disturbances=disturbances)
 
 
 def _differential_states(Fxd, model):

@@ -40,7 +40,7 @@ import numpy as np
 from .conditions import Condition, Equilibrium
 from .errors import InputError, TrimError
 from .results import Record
-from .numerics import SquareNewton
+from .numerics import CHORD_RATE, SquareNewton
 
 __all__ = ["TrimProblem", "TrimResult", "trim", "trim_sweep"]
 
@@ -391,14 +391,23 @@ class TrimProblem:
             else:
                 newton = comp.newton            # built on first use, outside the timing
                 t0 = time.perf_counter()
-                r = newton.solve(zf0, theta, tol)
-                solver = "newton"
-                if not r.converged:
-                    first = r.message
-                    r = newton.solve_damped(zf0, theta, tol)
+                if newton.chord_first:          # large: reuse each Jacobian while it contracts
+                    r = newton.solve_damped(zf0, theta, newton.tol, accept=tol, reuse=True,
+                                            chord_rate=CHORD_RATE)
                     solver = "newton-ls"
                     if not r.converged:
-                        note = f"Newton (exact Jacobian) failed: {first}; {r.message}"
+                        first = r.message
+                        r = newton.solve(zf0, theta, tol)
+                        solver = "newton"
+                else:
+                    r = newton.solve(zf0, theta, tol)
+                    solver = "newton"
+                    if not r.converged:
+                        first = r.message
+                        r = newton.solve_damped(zf0, theta, tol)
+                        solver = "newton-ls"
+                if not r.converged:
+                    note = f"Newton (exact Jacobian) failed: {first}; {r.message}"
                 if r.converged:
                     elapsed = time.perf_counter() - t0
                     g_eq, (g_in, excess) = r.residual, r.extra
@@ -723,6 +732,9 @@ class _Compiled:
         self.free_names = [znames[i] for i in self.free_idx]
         self._newton = None
         self._ipopt = {}
+        # the model's residual Jacobians (a bound method: the model owns this cache entry anyway)
+        self._jac_hook = getattr(m, "residual_jacobian", None)
+        self._dims = (nx, nu, m.npar, [m.parameter_index(n) for n in free])
         self.user = user                    # keeps the user functions (part of the key) alive
 
     @property
@@ -730,8 +742,44 @@ class _Compiled:
         """The :class:`aerotrim.numerics.SquareNewton` of the square system (built on first use)."""
         if self._newton is None:
             self._newton = SquareNewton(self._zf, self.theta, self._g_eq, tol=1e-12, max_iter=30,
-                                        extra=[self._g_in, self._excess()])
+                                        extra=[self._g_in, self._excess()],
+                                        jacobian=self._assembled_jacobian())
         return self._newton
+
+    def _assembled_jacobian(self):
+        """``(zf, theta) -> (dg/dzf, g)`` from the model's residual Jacobians when it provides them
+        (``model.residual_jacobian()``, a Function ``(xdot, x, u, p) -> (F_xdot, F_x, F_u, F_p)``
+        built once per model and shared with :func:`aerotrim.linearize`), else None (CasADi
+        differentiates the whole residual). The other rows (invariants, condition and user
+        equations) are differentiated here; they are small."""
+        hook = self._jac_hook
+        if hook is None:
+            return None
+        nx, nu, npar, free_p = self._dims
+        nz = self.nz
+        nf, nfix = len(self.free_idx), len(self.fixed_idx)
+        ZF, TH = ca.MX.sym("z", nf), ca.MX.sym("theta", self.n_theta)
+
+        def select(rows, cols, n_rows, n_cols):     # sparse 0/1 matrix with ones at (rows, cols)
+            return ca.DM(ca.Sparsity.triplet(n_rows, n_cols, list(map(int, rows)),
+                                             list(map(int, cols))), 1.0)
+
+        z = ca.mtimes(select(self.free_idx, range(nf), nz, nf), ZF)
+        if nfix:
+            z = z + ca.mtimes(select(self.fixed_idx, range(nfix), nz, nfix), TH[self._fix_slice])
+        keep = [i for i in range(npar) if i not in free_p]
+        Pe = ca.mtimes(select(keep, keep, npar, npar), TH[:npar])
+        if free_p:
+            Pe = Pe + ca.mtimes(select(free_p, range(len(free_p)), npar, len(free_p)),
+                                z[2 * nx + nu:])
+        F_xd, F_x, F_u, F_p = hook()(z[:nx], z[nx:2 * nx], z[2 * nx:2 * nx + nu], Pe)
+        J_z = ca.horzcat(F_xd, F_x, F_u, F_p[:, free_p] if free_p else ca.MX(nx, 0))
+        J_model = ca.mtimes(J_z, select(self.free_idx, range(nf), nz, nf))
+        rest = self._g_eq[nx:]
+        J_rest = ca.Function("trim_jac_rest", [self._zf, self.theta],
+                             [ca.jacobian(rest, self._zf)])(ZF, TH)
+        g = ca.Function("trim_g", [self._zf, self.theta], [self._g_eq])(ZF, TH)
+        return ca.Function("trim_jac", [ZF, TH], [ca.vertcat(J_model, J_rest), g])
 
     def ipopt(self, options=None):
         """The Ipopt solver (``x`` = free unknowns, ``p`` = theta), built once per option set."""

@@ -555,6 +555,28 @@ class FlexibleAircraft(Model):
         condition adds for the elastic part (a user equation of :class:`aerotrim.trim.TrimProblem`)."""
         return xdot[self._steady_index]
 
+    def residual_jacobian(self):
+        """CasADi Function ``(xdot, x, u, p) -> (F_xdot, F_x, F_u, F_p)``: the exact Jacobians of
+        the residual, built once per model (``model._cache``) and shared by the trim's Newton
+        (:class:`aerotrim.trim.TrimProblem`) and :func:`aerotrim.linearize` (through
+        :func:`aerotrim.linearize.jacobians`), so a linearisation after a trim differentiates only
+        the outputs.
+
+        They are the expensive part of both: the strains move every point outboard of them, so
+        ``F_x`` is dense and CasADi's symbolic Jacobian costs about ``n`` residuals (``n`` strains).
+        Each block is differentiated by its own argument: CasADi's Jacobian by ``(xdot, x, u)``
+        together has about twice the operations of the separate ones (4.8e6 vs 2.6e6 at 2
+        elements per member; 1.66e7 vs 8.2e6 at 4)."""
+        fn = self._cache.get("residual_jacobian")
+        if fn is None:
+            xd, x, u, p = (ca.SX.sym(k, nn) for k, nn in (("xdot", self.nx), ("x", self.nx),
+                                                         ("u", self.nu), ("p", self.npar)))
+            r = self.residual(xd, x, u, p)
+            fn = self._cache["residual_jacobian"] = ca.Function(
+                "residual_jacobian", [xd, x, u, p], [ca.jacobian(r, v) for v in (xd, x, u, p)],
+                ["xdot", "x", "u", "p"], ["F_xdot", "F_x", "F_u", "F_p"])
+        return fn
+
     @property
     def dynamics(self):
         """CasADi Function ``f(x, u, p) -> xdot`` (exact): the residual is affine in ``xdot``
