@@ -6,6 +6,7 @@ References: the clamped Patil HALE wing, REFERENCES.md section 3 (Patil, Hodges 
 J. Aircraft 38(1), 2001): linear (undeformed) flutter 32.21 m/s at 22.61 rad/s; aerotrim's own
 clamped analysis of the same discretisation (:func:`aerotrim.nonlinear_flutter`)."""
 
+import json
 import tomllib
 
 import numpy as np
@@ -79,7 +80,8 @@ def test_free_aircraft_with_1e6_body_reproduces_clamped_patil_wing_flutter_patil
 @pytest.fixture(scope="module")
 def flying_wing_table():
     ac = at.load("patil_flying_wing", elements=4)
-    return ac, dict(flutter_table(ac, (24.0, 34.0, 6)))
+    trims = {}
+    return ac, dict(flutter_table(ac, (24.0, 34.0, 6), trims=trims)), trims
 
 
 def test_patil_flying_wing_flutter_with_rigid_body_constraints_seed_001_table(flying_wing_table):
@@ -91,7 +93,7 @@ def test_patil_flying_wing_flutter_with_rigid_body_constraints_seed_001_table(fl
     root crosses below 34 m/s; a roll-coupled mode (more body than strain kinetic energy, so a
     rigid-body mode by the naming rule) crosses at a higher speed and is reported as a rigid-body
     crossing, not flutter."""
-    ac, rows = flying_wing_table
+    ac, rows, trims = flying_wing_table
     r_all, r_pl, r_pp, r_free = (rows[name] for name, _ in SEED001_CASES)
     assert 26.0 < r_all.flutter_speed < 32.0
     assert r_all.flutter_mode.startswith("wing torsion")
@@ -100,8 +102,7 @@ def test_patil_flying_wing_flutter_with_rigid_body_constraints_seed_001_table(fl
         assert r.flutter_frequency == pytest.approx(r_all.flutter_frequency, rel=2e-3)
     # the flutter mode of the + pitch and plunge case is antisymmetric: it leaves the free plunge
     # and pitch at rest (the strains of a symmetric mode would move them)
-    sys = constrained_system(ac, at.trim(ac, at.LevelFlight(r_pp.flutter_speed, ALTITUDE),
-                                         guess=r_pp.trims[2]), r_pp.constrain)
+    sys = constrained_system(ac, trims[r_pp.flutter_speed], r_pp.constrain)
     m = min((q for q in sys.modes() if q.kind == "elastic"),
             key=lambda q: abs(q.eigenvalue.imag - r_pp.flutter_frequency) + abs(q.eigenvalue.real))
     v = dict(zip(sys.state_names, m.raw))
@@ -109,6 +110,14 @@ def test_patil_flying_wing_flutter_with_rigid_body_constraints_seed_001_table(fl
     assert max(abs(v[s]) for s in ("w", "q", "theta", "altitude")) < 1e-8 * big
     assert r_free.flutter_speed is None or r_free.flutter_speed > r_all.flutter_speed
     assert r_all.flutter_frequency_hz == pytest.approx(r_all.flutter_frequency / (2 * np.pi))
+    assert json.loads(r_all.to_json())["constrain"] == list(constraint_set("all"))
+    # counted as body-freedom flutter (strain energy >= 25 % of its kinetic energy), the
+    # roll-coupled free-flight mode crosses above the constrained flutter speed, near 3.4 Hz
+    coupled = [c for c in r_free.rigid_crossings if c["strain_energy_ratio"] > 0.25]
+    assert coupled and min(c["speed"] for c in coupled) > r_all.flutter_speed
+    bff = at.flutter(ac, constrain=(), speeds=(24.0, 34.0, 6), trims=trims, coupled_share=0.25)
+    assert bff.flutter_kind == "body-coupled" and bff.flutter_speed > r_all.flutter_speed
+    assert 2.5 < bff.flutter_frequency_hz < 4.0
 
 
 @pytest.fixture(scope="module")

@@ -10,11 +10,12 @@
     print(format_table(flutter_table(ac, (20.0, 36.0, 9))))            # seed 001's four cases
 
 At every speed of the sweep the *free* aircraft is trimmed in level flight (:func:`aerotrim.trim`,
-continuation: each trim warm-started from the nearest one already found) and linearised exactly; the chosen
-rigid-body degrees of freedom are then held at that trim and the eigenvalues of what remains are
-the aeroelastic roots. Every case is therefore trimmed, as in seed 001's table.
+continuation: each trim warm-started from the nearest one already found) and linearised exactly;
+the chosen rigid-body degrees of freedom are then held at that trim and the eigenvalues of what
+remains are the aeroelastic roots. Every case is therefore trimmed, as in seed 001's table.
 
-Rigid-body degrees of freedom (names of ``constrain``; body axes x forward, y right, z down)::
+Rigid-body degrees of freedom (names of ``constrain``; body axes x forward, y right, z down, at
+the reference point O of the aircraft)::
 
     surge   u (m/s)   with north      sway  v (m/s)   with east      plunge  w (m/s)  with altitude
     roll    p (rad/s) with phi        pitch q (rad/s) with theta     yaw     r (rad/s) with psi
@@ -24,29 +25,35 @@ Rigid-body degrees of freedom (names of ``constrain``; body axes x forward, y ri
 cases are :data:`SEED001_CASES`.
 
 Holding a degree of freedom, exactly: the linearised equations are the implicit pencil
-``F_xdot dx' + F_x dx = 0`` of the model (:func:`aerotrim.linearize.jacobians`, algorithmic
-derivatives, the blocks ``F_xdot``, ``F_x`` only), one row per state. The quaternion's unit norm is eliminated as in
-:func:`aerotrim.linearize` (``dx = T dx_r``, the dependent state's kinematic row dropped); the
-attitude perturbation is then changed to 3-2-1 Euler perturbations ``(dphi, dtheta, dpsi) = T_a dq``
-(``T_a`` the exact Jacobian of the ``phi, theta, psi`` outputs, applied to the columns and, as
-``T_a`` on the left, to the three attitude kinematic rows). A held degree of freedom then removes
-the column of its velocity state and of its kinematic partner (their perturbations are zero) and
-the two rows of their equations (the body force or moment equation is carried by the reaction of
-the support, the kinematic equation is void); the elastic rows keep their coupling with all free
-states, in particular the generalised mass coupling of strain and body accelerations. With nothing
-held the roots are those of :func:`aerotrim.linearize`. The translations are held in body axes; the
-partner of a body translation is the Earth coordinate it moves in level flight (``north``, ``east``,
-``altitude``): a held plunge with a free surge at a trim pitch angle ``theta0`` neglects only the
-density change of the climb ``u sin(theta0)`` (``d rho / dh``, a neutral integrator otherwise).
+``F_xdot dx' + F_x dx = 0`` of the model (exact algorithmic Jacobians), one row per state. The
+quaternion's unit norm is eliminated as in :func:`aerotrim.linearize` (``dx = T dx_r``, the
+dependent state's kinematic row dropped); when an attitude is held the attitude perturbation is
+changed to 3-2-1 Euler perturbations ``(dphi, dtheta, dpsi) = T_a dq`` (``T_a`` the exact Jacobian
+of the ``phi, theta, psi`` outputs, applied to the columns and, from the left, to the three
+attitude kinematic rows). A held degree of freedom then removes the columns of its velocity state
+and of its kinematic partner (their perturbations are zero) and the rows of their equations (the
+body force or moment equation is carried by the reaction of the support, the kinematic equation
+is void); the elastic rows keep their coupling with every free state, in particular the
+generalised-mass coupling of strain and body accelerations. Nothing held gives the roots of
+:func:`aerotrim.linearize`. The translations are held in body axes (as the body velocities of
+seed 001's formulation); the partner of a body translation is the Earth coordinate it moves in
+level flight (``north``, ``east``, ``altitude``): a held plunge with a free surge at a trim pitch
+angle ``theta0`` neglects only the density change of the climb ``u sin(theta0)`` (``d rho / dh``).
 
 Modes are named as :func:`aerotrim.aircraft.flexible.aircraft_modes` does: a mode is *elastic* when
 the kinetic energy of its strain rates exceeds that of its body velocities, named after its
 dominant strain (``"wing bending 1"``, ``"wing torsion 1"``, ...; numbered by frequency among the
 elastic modes of that constrained system); rigid-body modes get flight-mode names (phugoid, short
-period, dutch roll, ...). Flutter is the first *oscillatory elastic* root whose real part crosses
-zero (its damping ``g = 2 Re(s)/|s|`` exceeds :data:`ONSET` = 1e-6, refined by Brent's method on
-re-trimmed points); divergence a *real* elastic root crossing zero; rigid-body roots crossing zero (an unstable phugoid or spiral) are not flutter: they are
-listed in :attr:`FlightFlutterResult.rigid_crossings`.
+period, dutch roll, ...). Each mode also carries ``strain_energy_ratio`` (strain over kinetic
+energy: near 0 for a flight mode of a stiff aircraft, about 1 for a vibration mode): a very
+flexible aircraft has rigid-named modes with much strain energy (body-freedom coupling), and
+their crossings are listed for the user to judge.
+
+Flutter is the first *oscillatory elastic* root whose damping ``g = 2 Re(s)/|s|`` crosses
+:data:`ONSET` (1e-6), refined by Brent's method on re-trimmed points; extension roots (``EA``
+effectively infinite: stiff and undamped, their sign is rounding) are left out. Divergence is a
+*real* elastic root crossing zero. Rigid-body roots crossing zero (an unstable phugoid, spiral or a
+body-coupled mode) are not flutter: they are listed in :attr:`FlightFlutterResult.rigid_crossings`.
 """
 
 from __future__ import annotations
@@ -227,7 +234,7 @@ def constrained_system(aircraft, op, constrain=()):
     idx = [i for i, s in enumerate(names_r) if s not in removed]
     E, F = E[np.ix_(idx, idx)], F[np.ix_(idx, idx)]
     # row equilibration (the model's rows carry 1/EA, 1/m scalings): no effect on the roots
-    d = 1.0 / np.maximum(np.abs(E).max(axis=1), np.abs(F).max(axis=1))
+    d = 1.0 / np.maximum(np.maximum(np.abs(E).max(axis=1), np.abs(F).max(axis=1)), 1e-300)
     A = -sla.lu_solve(sla.lu_factor(d[:, None] * E), d[:, None] * F)
     state_names = [names_r[i] for i in idx]
     units = [aircraft.signal(s).unit if s in names else "rad" for s in state_names]
@@ -340,7 +347,11 @@ class FlightFlutterResult(FlutterResult):
         Rigid-body roots crossing zero along the sweep: ``speed`` (m/s, interpolated), ``mode``,
         ``eigenvalue`` (1/s, just past the crossing), ``frequency`` (rad/s) and
         ``strain_energy_ratio`` (strain energy over kinetic energy of the mode: near 0 for a flight
-        mode of a stiff aircraft, about 1 for a vibration mode). Not flutter.
+        mode of a stiff aircraft, about 1 for a vibration mode). Not flutter (unless
+        ``coupled_share`` made such a root a flutter candidate: then ``flutter_kind`` says so).
+    flutter_kind : str or None
+        ``"elastic"`` or ``"body-coupled"`` (a rigid-named root counted through
+        ``coupled_share``), None without flutter.
     unstable_at_first_speed : list of str
         Modes already unstable at the first speed (elastic and rigid).
     trims : list of TrimResult
@@ -354,6 +365,7 @@ class FlightFlutterResult(FlutterResult):
     record_kind = "flight_flutter"
 
     constrain: tuple = ()
+    flutter_kind: str | None = None
     flutter_growth: float | None = None
     rigid_crossings: list = field(default_factory=list)
     unstable_at_first_speed: list = field(default_factory=list)
@@ -369,6 +381,7 @@ class FlightFlutterResult(FlutterResult):
     def to_dict(self):
         d = super().to_dict()
         d.update(constrain=list(self.constrain), flutter_frequency_hz=self.flutter_frequency_hz,
+                 flutter_kind=self.flutter_kind,
                  flutter_growth=self.flutter_growth, rigid_crossings=self.rigid_crossings,
                  unstable_at_first_speed=list(self.unstable_at_first_speed),
                  trim_limit=self.trim_limit)
@@ -385,7 +398,8 @@ class FlightFlutterResult(FlutterResult):
                  f"  flutter speed      {f(self.flutter_speed, 'm/s')}",
                  f"  flutter frequency  {f(self.flutter_frequency, 'rad/s')}"
                  + ("" if self.flutter_frequency is None else f" ({self.flutter_frequency_hz:.4g} Hz)"),
-                 f"  flutter mode       {self.flutter_mode or '-'}",
+                 f"  flutter mode       {self.flutter_mode or '-'}"
+                 + (f" ({self.flutter_kind})" if self.flutter_kind == "body-coupled" else ""),
                  f"  divergence speed   {f(self.divergence_speed, 'm/s')}"]
         if self.unstable_at_first_speed:
             lines.append(f"  unstable at {self.speeds[0]:.4g} m/s: "
@@ -393,7 +407,7 @@ class FlightFlutterResult(FlutterResult):
         for c in self.rigid_crossings:
             lines.append(f"  rigid-body mode {c['mode']} ({c['frequency'] / (2 * np.pi):.3g} Hz, strain/"
                          f"kinetic energy {c['strain_energy_ratio']:.2g}) crosses zero at "
-                         f"{c['speed']:.4g} m/s (not flutter)")
+                         f"{c['speed']:.4g} m/s")
         if self.trim_limit is not None:
             lines.append(f"  no level-flight trim at {self.trim_limit:.4g} m/s: sweep stopped")
         return "\n".join(lines)
@@ -436,19 +450,27 @@ class _Sweep:
 ONSET = 1e-6
 
 
-def _candidate(m, max_frequency):
-    """An elastic root that may flutter: not an extension root (EA is "effectively infinite" in the
-    problem files: those roots are stiff and undamped) and below ``max_frequency`` (rad/s)."""
-    return (m.kind == "elastic" and not m.neutral and m.strain_kind != "ext"
-            and (max_frequency is None or m.natural_frequency <= max_frequency))
+def _candidate(m, rule):
+    """A root that may flutter (or diverge), ``rule = (max_frequency, coupled_share)``: an elastic
+    root that is not an extension root (``EA`` is "effectively infinite" in the problem files:
+    those roots are stiff and undamped), or, with ``coupled_share``, a rigid-named oscillatory
+    root whose strain energy is at least ``coupled_share`` of its kinetic energy (body-freedom
+    flutter); below ``max_frequency`` (rad/s) if given."""
+    max_frequency, coupled_share = rule
+    if m.neutral or (max_frequency is not None and m.natural_frequency > max_frequency):
+        return False
+    if m.kind == "elastic":
+        return m.strain_kind != "ext"
+    return (coupled_share is not None and m.is_oscillatory
+            and m.strain_energy_ratio >= coupled_share)
 
 
-def _growth(modes, max_frequency, oscillatory=True):
+def _growth(modes, rule, oscillatory=True):
     """``(largest g - ONSET, mode)`` among the elastic flutter candidates (oscillatory or real
     roots); > 0 unstable."""
     best, mode = -np.inf, None
     for m in modes:
-        if not _candidate(m, max_frequency) or m.is_oscillatory != oscillatory:
+        if not _candidate(m, rule) or m.is_oscillatory != oscillatory:
             continue
         g = float(damping_g(m.eigenvalue)) - ONSET
         if g > best:
@@ -458,7 +480,7 @@ def _growth(modes, max_frequency, oscillatory=True):
 
 def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, condition=None,
                      parameters=None, fix=None, guess=None, trims=None, tol=1e-3,
-                     max_frequency=None, n_branches=6, refine=True):
+                     max_frequency=None, coupled_share=None, n_branches=6, refine=True):
     """Flutter of a free-flying :class:`~aerotrim.aircraft.flexible.FlexibleAircraft` with the
     rigid-body degrees of freedom ``constrain`` held at the trim (``at.flutter(aircraft, ...)``).
 
@@ -489,6 +511,10 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
     max_frequency : float, optional
         Ignore elastic roots above this natural frequency (rad/s). Extension roots (dominant
         strain ``ext``: stiff, undamped, ``EA`` effectively infinite) are never flutter candidates.
+    coupled_share : float, optional
+        Also count as flutter an oscillatory rigid-named root (by the kinetic-energy rule) whose
+        strain energy is at least this fraction of its kinetic energy (e.g. 0.25: body-freedom
+        flutter of a very flexible aircraft); default None: elastic roots only.
     n_branches : int
         Lowest-frequency oscillatory elastic branches tracked for ``damping`` / ``frequency``.
     refine : bool
@@ -506,6 +532,10 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
     from scipy.optimize import brentq
     from ..conditions import LevelFlight
     held = constraint_set(constrain)
+    rule = (max_frequency, coupled_share)
+    if coupled_share is not None and not coupled_share > 0:
+        raise InputError("coupled_share", coupled_share, "a positive strain/kinetic energy ratio "
+                         "(e.g. 0.25), or None")
     if speeds is None:
         raise InputError("speeds", None, "(start, stop, count) airspeeds in m/s")
     V = check_speeds(tuple(speeds) if isinstance(speeds, list) and len(speeds) == 3 else speeds)
@@ -528,11 +558,11 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
         raise InputError("speeds", list(map(float, V)) or speeds,
                          f"at least two trimmable speeds (no level-flight trim at {trim_limit} m/s)")
     tables = [sweep.modes(v) for v in V]
-    s_f = np.array([_growth(t, max_frequency)[0] for t in tables])
-    s_d = np.array([_growth(t, max_frequency, oscillatory=False)[0] for t in tables])
+    s_f = np.array([_growth(t, rule)[0] for t in tables])
+    s_d = np.array([_growth(t, rule, oscillatory=False)[0] for t in tables])
 
     # tracked branches for the V-g diagram
-    first = [m for m in tables[0] if _candidate(m, max_frequency) and m.is_oscillatory]
+    first = [m for m in tables[0] if _candidate(m, rule) and m.is_oscillatory]
     first = sorted(first, key=lambda m: m.natural_frequency)[:n_branches]
     branch_names = [m.name for m in first]
     ref = [(m.eigenvalue, m.raw) for m in first]
@@ -549,17 +579,17 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
         roots.append(row)
     roots = np.asarray(roots, complex).reshape(len(V), len(first))
 
-    vf = wf = mode = growth = None
+    vf = wf = mode = growth = kind = None
     unstable = [m.name for m in tables[0] if not m.neutral and (
         m.eigenvalue.real > 0 if m.kind == "rigid" else
-        _candidate(m, max_frequency) and damping_g(m.eigenvalue) > ONSET)]
+        _candidate(m, rule) and damping_g(m.eigenvalue) > ONSET)]
     for i in range(len(V) - 1):
         if s_f[i] <= 0.0 < s_f[i + 1]:
             lo, hi = float(V[i]), float(V[i + 1])
             vf = lo + (hi - lo) * (-s_f[i]) / (s_f[i + 1] - s_f[i])
             if refine:
                 try:
-                    vf = brentq(lambda v: _growth(sweep.modes(v), max_frequency)[0], lo, hi,
+                    vf = brentq(lambda v: _growth(sweep.modes(v), rule)[0], lo, hi,
                                 xtol=tol * hi)
                 except (ValueError, TrimError):
                     pass
@@ -567,7 +597,7 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
             # of the eigenvectors and closeness of the eigenvalues), the one that was stable and
             # crosses first; then its continuation at vf
             g = lambda q: float(damping_g(q.eigenvalue))
-            osc = lambda t: [q for q in t if _candidate(q, max_frequency) and q.is_oscillatory]
+            osc = lambda t: [q for q in t if _candidate(q, rule) and q.is_oscillatory]
             follow = lambda t, s_ref, ref: t[pick_branch(
                 np.array([q.eigenvalue for q in t]), np.column_stack([q.raw for q in t]), s_ref, ref)]
             cand_lo = osc(tables[i])
@@ -584,8 +614,9 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
                 m = follow(osc(sweep.modes(vf)), (1 - t) * q_lo.eigenvalue + t * q_hi.eigenvalue,
                            q_hi.raw)
             else:                      # no clear partner: the least stable root at vf
-                m = _growth(sweep.modes(vf), max_frequency)[1]
+                m = _growth(sweep.modes(vf), rule)[1]
             wf, mode, growth = float(abs(m.eigenvalue.imag)), m.name, float(m.eigenvalue.real)
+            kind = "elastic" if m.kind == "elastic" else "body-coupled"
             break
     vd = None
     for i in range(len(V) - 1):
@@ -611,7 +642,7 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
         None if vf is None else float(vf), wf, mode, vd, "state-space",
         "peters" if inflow else "quasi-steady", "g",
         {"altitude": float(altitude), "constrain": list(held)},
-        constrain=held, flutter_growth=growth, rigid_crossings=crossings,
+        constrain=held, flutter_kind=kind, flutter_growth=growth, rigid_crossings=crossings,
         unstable_at_first_speed=unstable, trims=trims, modes=tables, trim_limit=trim_limit)
 
 
@@ -635,5 +666,6 @@ def format_table(rows):
             lines.append(f"{name:<22s} {'none':>10s} {'-':>8s}  (up to {r.speeds[-1]:.4g} m/s)")
         else:
             lines.append(f"{name:<22s} {r.flutter_speed:10.2f} {r.flutter_frequency_hz:8.3f}  "
-                         f"{r.flutter_mode}")
+                         f"{r.flutter_mode}" + (" (body-coupled)" if r.flutter_kind == "body-coupled"
+                                                else ""))
     return "\n".join(lines)
