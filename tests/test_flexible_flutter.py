@@ -160,3 +160,19 @@ def test_helios_has_no_flutter_up_to_60_m_s_in_any_constraint_case(helios):
         assert r.flutter_speed is None, name
         assert r.speeds[-1] == 60.0 and r.trim_limit is None
     assert rows["free flight"].divergence_speed is None
+
+
+def test_held_attitude_is_exact_for_quaternion_and_euler_attitude_states():
+    """Holding pitch (and roll, yaw) changes the quaternion perturbation to Euler perturbations by
+    the exact Jacobian of the Euler outputs: the same aircraft with quaternion or 3-2-1 Euler
+    attitude states has the same roots in every case of seed 001's table (1e-9)."""
+    roots = {}
+    for attitude in ("quaternion", "euler"):
+        ac = at.load("patil_flying_wing", elements=2, inflow_states=1, attitude=attitude)
+        op = at.trim(ac, at.LevelFlight(speed=25.0, altitude=ALTITUDE))
+        assert op.outputs["theta"] > 0.01            # a trim pitch angle that couples the axes
+        for name, held in SEED001_CASES:
+            roots[attitude, name] = np.sort_complex(constrained_system(ac, op, held).eigenvalues)
+    for name, _ in SEED001_CASES:
+        a, b = roots["quaternion", name], roots["euler", name]
+        assert np.max(np.abs(a - b) / np.maximum(np.abs(b), 1.0)) < 1e-9, name
