@@ -623,14 +623,16 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
         if s_d[i] <= 0.0 < s_d[i + 1] and np.isfinite(s_d[i]):
             vd = float(V[i] + (V[i + 1] - V[i]) * (-s_d[i]) / (s_d[i + 1] - s_d[i]))
             break
-    crossings = []
+    crossings = []                 # rigid roots going unstable, each followed back by MAC
     for i in range(len(V) - 1):
+        before = [q for q in tables[i] if q.kind == "rigid" and not q.neutral]
         for m in tables[i + 1]:
-            if m.kind != "rigid" or m.neutral or m.eigenvalue.real <= 0.0:
+            if m.kind != "rigid" or m.neutral or m.eigenvalue.real <= 0.0 or not before:
                 continue
-            before = [q for q in tables[i] if q.kind == "rigid" and q.name == m.name]
-            if before and max(q.eigenvalue.real for q in before) <= 0.0:
-                s0 = max(q.eigenvalue.real for q in before)
+            q = before[pick_branch(np.array([b.eigenvalue for b in before]),
+                                   np.column_stack([b.raw for b in before]), m.eigenvalue, m.raw)]
+            if q.eigenvalue.real <= 0.0:
+                s0 = q.eigenvalue.real
                 v = V[i] + (V[i + 1] - V[i]) * (-s0) / (m.eigenvalue.real - s0)
                 crossings.append({"speed": float(v), "mode": m.name,
                                   "eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag],
