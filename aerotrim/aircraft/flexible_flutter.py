@@ -625,7 +625,7 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
             break
     crossings = []                 # rigid roots going unstable, each followed back by MAC
     for i in range(len(V) - 1):
-        before = [q for q in tables[i] if q.kind == "rigid" and not q.neutral]
+        before = [q for q in tables[i] if not q.neutral]     # elastic too: names may change
         for m in tables[i + 1]:
             if m.kind != "rigid" or m.neutral or m.eigenvalue.real <= 0.0 or not before:
                 continue
