@@ -17,8 +17,12 @@ Solution strategy, per call:
 
 1. square system (as many equations as unknowns): Newton on the exact sparse Jacobian (CasADi
    ``rootfinder``, compiled loop; a line-search chord Newton of :mod:`aerotrim.numerics` when the full
-   steps fail). The root is accepted when every residual is below ``tol`` and it lies within every
-   variable bound and output limit;
+   steps fail). Above :data:`aerotrim.numerics.CHORD_SIZE` unknowns (a flexible aircraft) the chord
+   Newton goes first, since one Jacobian costs as much as ~100 residuals there: it keeps a Jacobian
+   while ``|g|`` contracts tenfold per step, starting from the last one of the previous trim of the
+   same structure (continuation). A model may supply its residual Jacobians
+   (``model.residual_jacobian()``), shared with its linearisation. The root is accepted when every
+   residual is below ``tol`` and it lies within every variable bound and output limit;
 2. otherwise (not square, no convergence, or a bound or limit violated at the root): Ipopt with the
    exact Jacobian and Hessian, on the same cached problem, from the same initial guess.
 
@@ -443,15 +447,22 @@ class TrimProblem:
                             elapsed, free, "ipopt")
 
     def _newton_step(self, comp, theta, zf0, tol):
-        """Compiled Newton from ``zf0`` on the cached structure ``comp``; the :class:`TrimResult`
-        when it converges within every bound and limit, else None (the caller falls back to
-        :meth:`solve`). The continuation step of :func:`trim_sweep`."""
+        """Newton (compiled full steps, or chord steps for a large system) from ``zf0`` on the
+        cached structure ``comp``; the :class:`TrimResult` when it converges within every bound and
+        limit, else None (the caller falls back to :meth:`solve`). The continuation step of
+        :func:`trim_sweep`."""
         t0 = time.perf_counter()
-        r = comp.newton.solve(zf0, theta, tol)
+        newton = comp.newton
+        if newton.chord_first:
+            r = newton.solve_damped(zf0, theta, newton.tol, accept=tol, reuse=True,
+                                    chord_rate=CHORD_RATE)
+        else:
+            r = newton.solve(zf0, theta, tol)
         if not r.converged or not r.extra[1][0] <= 0.0:
             return None
         return self._result(comp, r.z, r.residual, theta, "Solve_Succeeded", r.iterations,
-                            time.perf_counter() - t0, list(self._free_params), "newton")
+                            time.perf_counter() - t0, list(self._free_params),
+                            "newton-ls" if newton.chord_first else "newton")
 
     def _what(self):
         return f"trim of '{self.model.name}' ({self.condition.describe()})"

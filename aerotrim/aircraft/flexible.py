@@ -572,23 +572,32 @@ class FlexibleAircraft(Model):
             xd, x, u, p = (ca.SX.sym(k, nn) for k, nn in (("xdot", self.nx), ("x", self.nx),
                                                          ("u", self.nu), ("p", self.npar)))
             r = self.residual(xd, x, u, p)
+            blocks = [ca.jacobian(r, v) for v in (xd, x, u, p)]
             fn = self._cache["residual_jacobian"] = ca.Function(
-                "residual_jacobian", [xd, x, u, p], [ca.jacobian(r, v) for v in (xd, x, u, p)],
+                "residual_jacobian", [xd, x, u, p], blocks,
                 ["xdot", "x", "u", "p"], ["F_xdot", "F_x", "F_u", "F_p"])
+            # E = F_xdot (free of xdot) and F0 for :attr:`dynamics`, without differentiating again
+            # (a Function now: keeping the expressions would keep their graph in memory)
+            self._cache["affine_parts"] = ca.Function(
+                "affine_parts", [x, u, p], [blocks[0], ca.substitute(r, xd, ca.DM.zeros(self.nx))])
         return fn
 
     @property
     def dynamics(self):
         """CasADi Function ``f(x, u, p) -> xdot`` (exact): the residual is affine in ``xdot``
-        (``E(x) xdot + F0(x) = 0``), so ``xdot = -E^-1 F0`` by an MX linear solve."""
+        (``E(x) xdot + F0(x) = 0``), so ``xdot = -E^-1 F0`` by an MX linear solve. ``E`` is the
+        ``F_xdot`` of :meth:`residual_jacobian` when that is built (after a trim)."""
         if "dynamics" not in self._cache:
             X, U, Pp = (ca.MX.sym(k, nn) for k, nn in (("x", self.nx), ("u", self.nu),
                                                          ("p", self.npar)))
-            xd = ca.SX.sym("xd", self.nx)
-            x, u, p = ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("p", self.npar)
-            r = self.residual(xd, x, u, p)
-            parts = ca.Function("affine_parts", [x, u, p],
-                                [ca.jacobian(r, xd), ca.substitute(r, xd, ca.DM.zeros(self.nx))])
+            parts = self._cache.get("affine_parts")   # built by residual_jacobian (a trim)
+            if parts is None:
+                xd = ca.SX.sym("xd", self.nx)
+                x, u, p = (ca.SX.sym(k, nn) for k, nn in (("x", self.nx), ("u", self.nu),
+                                                          ("p", self.npar)))
+                r = self.residual(xd, x, u, p)
+                parts = ca.Function("affine_parts", [x, u, p],
+                                    [ca.jacobian(r, xd), ca.substitute(r, xd, ca.DM.zeros(self.nx))])
             E, F0 = parts(X, U, Pp)
             self._cache["dynamics"] = ca.Function("dynamics", [X, U, Pp], [ca.solve(E, -F0)],
                                                   ["x", "u", "p"], ["xdot"])
