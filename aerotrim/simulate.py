@@ -25,6 +25,7 @@ over each output interval (zero-order hold, noted in the result).
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass, field
 
 import casadi as ca
@@ -296,12 +297,88 @@ def _signal_expr(model, name, X, Y):
     if kind == "state":
         return X[model.state_index(name)]
     if kind == "output":
-        return Y[model.output_index(name)]
+        return Y[name]
     raise InputError("wind point position", name, "a state or output of the model")
 
 
+class _WindPositions:
+    """The outputs that place the wind points, ``Y[name]``, as one small function of ``(x, u, p)``
+    (disturbances zero) instead of the model's whole output function: an aircraft's strip
+    positions depend on its states only, while its load factor needs the state derivatives (an
+    exact solve of the equations), which the wind sampling and its Jacobian should not pay for."""
+
+    def __init__(self, model, X, U, P):
+        names = sorted({s for pt in model.wind_points for s in pt.position
+                        if model.kind_of(s) == "output"})
+        self.index = {n: k for k, n in enumerate(names)}
+        if not names:
+            self.values = ca.MX(0, 1)
+            return
+        rows = [model.output_index(n) for n in names]
+        xd, x, u, p = (ca.SX.sym(k, n) for k, n in (("xd", model.nx), ("x", model.nx),
+                                                     ("u", model.nu), ("p", model.npar)))
+        w = ca.SX.zeros(model.nw)
+        y = model.outputs_implicit_w(xd, x, u, w, p)[rows]
+        if ca.depends_on(y, xd):
+            self.values = model.outputs_w(X, U, ca.MX(np.zeros(model.nw)), P)[rows]
+        else:
+            self.values = ca.Function("wind_positions", [x, u, p], [y])(X, U, P)
+
+    def __getitem__(self, name):
+        return self.values[self.index[name]]
+
+
+_CACHE = weakref.WeakKeyDictionary()     # model -> {"ode": ..., "midpoint": ...}: built once
+
+
+def _ode_function(model):
+    """``f(x, u, w, p) -> xdot`` of the model's equations ``F(xdot, x, u, w, p) = 0`` for CVODES,
+    with its exact Jacobian given directly (built once per model).
+
+    The value is ``xdot = -E^-1 F(0, x, u, w, p)`` with ``E = dF/dxdot`` (sparse LU) when ``F`` is
+    affine in ``xdot`` (every model here; else the model's Newton solve :attr:`Model.dynamics_w`).
+    The Jacobian is the implicit-function one, ``df/dv = -E^-1 dF/dv`` at ``xdot = f``, for
+    ``v = (x, u, w, p)``: two sparse Jacobians of the residual and one sparse LU. Letting CasADi
+    differentiate through the solve instead (derivatives of every entry of ``E``) cost ~2 s per
+    Jacobian on Helios at 2 elements per member (109 states) against ~0.04 s this way, and the
+    Jacobian is what BDF evaluates at every Newton set-up.
+    """
+    f = _CACHE.setdefault(model, {}).get("ode")
+    if f is not None:
+        return f
+    nx, nu, nw, npar = model.nx, model.nu, model.nw, model.npar
+    xd, x, u, w, p = (ca.SX.sym(k, n) for k, n in (("xd", nx), ("x", nx), ("u", nu), ("w", nw),
+                                                   ("p", npar)))
+    R = model.residual_w(xd, x, u, w, p)
+    E = ca.jacobian(R, xd)
+    # the Jacobian: -E^-1 dF/dv at the nominal xdot (CasADi passes f's value as "out_xdot")
+    # block by block: ~3x cheaper to build than one Jacobian with respect to (x, u, w, p)
+    Rv = ca.horzcat(*[ca.jacobian(R, s) for s in (x, u, w, p)])
+    jparts = ca.Function("residual_jacobians", [xd, x, u, w, p], [E, Rv])
+    Xm, Um, Wm, Pm, XDm = (ca.MX.sym(k, n) for k, n in (("x", nx), ("u", nu), ("w", nw),
+                                                        ("p", npar), ("out_xdot", nx)))
+    Em, Rv = jparts(XDm, Xm, Um, Wm, Pm)
+    J = ca.solve(Em, -Rv, "csparse")
+    cuts = np.cumsum([0, nx, nu, nw, npar]).tolist()
+    blocks = ca.horzsplit(J, cuts)
+    jac = ca.Function("jac_ode", [Xm, Um, Wm, Pm, XDm], blocks,
+                      ["x", "u", "w", "p", "out_xdot"],
+                      ["jac_xdot_x", "jac_xdot_u", "jac_xdot_w", "jac_xdot_p"])
+    if not ca.depends_on(E, xd):
+        R0 = ca.substitute(R, xd, ca.SX.zeros(nx))
+        aparts = ca.Function("affine_parts", [x, u, w, p], [E, R0])
+        E0, F0 = aparts(Xm, Um, Wm, Pm)
+        xdot = ca.solve(E0, -F0, "csparse")
+    else:
+        xdot = (model.dynamics_w(Xm, Um, Wm, Pm) if nw else model.dynamics(Xm, Um, Pm))
+    f = ca.Function("ode", [Xm, Um, Wm, Pm], [xdot], ["x", "u", "w", "p"], ["xdot"],
+                    {"custom_jacobian": jac, "jac_penalty": 0})
+    _CACHE[model]["ode"] = f
+    return f
+
+
 def simulate(model, start, t_final, *, controls=None, disturbances=None, parameters=None,
-             points=201, method="cvodes", tolerance=1e-8, dt=None):
+             points=201, method="cvodes", tolerance=1e-8, dt=None, max_order="auto"):
     """Simulate ``model`` from ``start`` to ``t_final`` (s).
 
     Parameters
@@ -321,6 +398,12 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
     method : {"cvodes", "idas", "midpoint"}
     tolerance : float
         Relative and absolute tolerance (CVODES, IDAS).
+    max_order : int or "auto"
+        Highest BDF order of CVODES/IDAS (1-5). ``"auto"``: 2 when the start Jacobian has a mode
+        faster than the step bound (``|lambda| max_step > 1``) and damped less than
+        ``zeta = 0.7`` (BDF3-5 are unstable near the imaginary axis, so CVODES would creep along
+        at the mode's period: Helios' undamped ~5000 rad/s extension modes cost 6700 steps per
+        simulated second at order 5 against 640 at order 2), else 5.
     dt : float, optional
         Step of the mid-point rule (default: the output spacing).
 
@@ -340,7 +423,7 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
     T, X, P = ca.MX.sym("t"), ca.MX.sym("x", model.nx), ca.MX.sym("p", model.npar)
     w_zero = np.zeros(model.nw)
     U, u_fb = _input_vector(model, controls, u0, "control", T, X, None)
-    Y0 = model.outputs(X, U, P) if model.nw == 0 else model.outputs_w(X, U, ca.MX(w_zero), P)
+    Y0 = _WindPositions(model, X, U, P) if hasattr(disturbances, "velocity") else None
     W, w_fb = _input_vector(model, disturbances, w_zero, "disturbance", T, X, Y0)
     notes = []
     if u_fb or w_fb:
@@ -363,7 +446,8 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
 
     uw = ca.Function("uw", [T, X, PP], [U, W])
     if method == "midpoint":
-        xs = _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at)
+        xs, note = _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at)
+        notes.append(note)
     else:
         # a step never spans more than an output interval or a tenth of a discrete gust, so
         # the integrator cannot step over an input that starts from a steady state
@@ -371,9 +455,10 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
         if hasattr(disturbances, "duration") and not isinstance(disturbances, dict):
             max_step = min(max_step, float(disturbances.duration) / 10)
         opts = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 200000,
-                "max_step_size": max_step}
+                "max_step_size": max_step,
+                "max_order": _bdf_order(model, x0, u0, p, max_step, max_order)}
         if method == "cvodes":
-            xdot = model.dynamics(X, U, P) if model.nw == 0 else model.dynamics_w(X, U, W, P)
+            xdot = _ode_function(model)(X, U, W, P)
             dae = {"t": T, "x": X, "p": PP, "ode": xdot}
         else:
             Z = ca.MX.sym("z", model.nx)
@@ -385,8 +470,7 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
             integ = ca.integrator("sim", method, dae, 0.0, list(times[1:]), opts)
             args = {"x0": x0, "p": np.concatenate([p, held])}
             if method == "idas":
-                args["z0"] = np.array(model.dynamics(x0, u0, p)).ravel() if model.nw == 0 else \
-                    np.array(model.dynamics_w(x0, u0, w_zero, p)).ravel()
+                args["z0"] = np.array(_ode_function(model)(x0, u0, w_zero, p)).ravel()
             try:
                 r = integ(**args)
             except RuntimeError as exc:
@@ -428,6 +512,25 @@ def simulate(model, start, t_final, *, controls=None, disturbances=None, paramet
     return res
 
 
+def _bdf_order(model, x0, u0, p, max_step, max_order):
+    """The BDF order bound for :func:`simulate` (see its ``max_order``)."""
+    if max_order != "auto":
+        if max_order not in (1, 2, 3, 4, 5):
+            raise InputError("max_order", max_order, "1 to 5 or 'auto'")
+        return max_order
+    if model.nx > 3000:                     # eigenvalues too costly: the safe order
+        return 2
+    xs = ca.MX.sym("x", model.nx)
+    f = _ode_function(model)
+    J = np.array(ca.Function("jac_start", [xs], [ca.jacobian(
+        f(xs, u0, np.zeros(model.nw), p), xs)])(x0), float)
+    lam = np.linalg.eigvals(J) if J.size else np.zeros(0)
+    mag = np.abs(lam)
+    fast = mag * max_step > 1.0
+    lightly_damped = -lam.real < 0.7 * mag
+    return 2 if np.any(fast & lightly_damped) else 5
+
+
 def _fb_names(model, fbs, kind):
     names = model.control_names if kind == "control" else model.disturbance_names
     return [names[i] for idx, _ in fbs for i in idx]
@@ -444,36 +547,128 @@ def _apply_held(vec, fbs, H):
 
 
 def _midpoint(model, X, T, U, W, PP, x0, p, times, dt, held_at):
-    """Implicit mid-point rule with Newton steps; inputs evaluated at the step mid-time with the
-    state of the step start (explicit in the control law)."""
+    """Implicit mid-point rule; inputs evaluated at the step mid-time with the state of the step
+    start (explicit in the control law). See :class:`_MidpointStepper` for the Newton solve."""
     span = times[-1] - times[0]
     dt = float(dt) if dt is not None else float(times[1] - times[0])
     if not (math.isfinite(dt) and dt > 0):
         raise InputError("dt", dt, "a positive step in s")
     n_steps = max(int(math.ceil(span / dt - 1e-9)), 1)
     h = span / n_steps
-    x1 = ca.SX.sym("x1", model.nx)
-    xa = ca.SX.sym("x0", model.nx)
-    ua, wa, pa = ca.SX.sym("u", model.nu), ca.SX.sym("w", model.nw), ca.SX.sym("p", model.npar)
-    G = (model.residual_w((x1 - xa) / h, 0.5 * (xa + x1), ua, wa, pa) if model.nw
-         else model.residual((x1 - xa) / h, 0.5 * (xa + x1), ua, pa))
-    step = ca.rootfinder("midpoint", "newton", ca.Function("g", [x1, ca.vertcat(xa, ua, wa, pa)], [G]),
-                         {"abstol": 1e-10, "abstolStep": 1e-14, "max_iter": 30,
-                          "error_on_fail": False})
+    stepper = _MidpointStepper(model)
     uw = ca.Function("uw_mid", [T, X, PP], [U, W])
+
+    def inputs(t, x):
+        hv = held_at(t, x)
+        return [np.array(v).ravel() for v in uw(t, x, np.concatenate([p, hv]))]
+
     x = np.asarray(x0, float)
     grid = times[0] + h * np.arange(n_steps + 1)
     states = [x.copy()]
     for k in range(n_steps):
-        tm = grid[k] + 0.5 * h
-        hv = held_at(tm, x)
-        u, w = (np.array(v).ravel() for v in uw(tm, x, np.concatenate([p, hv])))
-        x = np.array(step(x, np.concatenate([x, u, w, p]))).ravel()
-        if not (np.all(np.isfinite(x)) and step.stats().get("success", True)):
-            raise SolveError("simulation", f"mid-point Newton not converged at t = {tm:g} s",
-                             [f"step {h:g} s; try a smaller dt"])
+        x = stepper.step(x, grid[k], h, p, inputs)
         states.append(x.copy())
     states = np.array(states)
+    note = (f"mid-point: {n_steps} steps of {h:g} s, {stepper.n_splits} split, "
+            f"{stepper.n_residuals} residuals, {stepper.n_jacobians} Jacobians")
     # output samples: linear interpolation of the step states onto the output grid
     return np.array([np.array([np.interp(tt, grid, states[:, i]) for i in range(model.nx)])
-                     for tt in times])
+                     for tt in times]), note
+
+
+class _MidpointStepper:
+    """One mid-point step ``F((x1 - x0)/h, (x0 + x1)/2, u, w, p) = 0`` solved for ``x1`` by Newton's
+    method with a kept (chord) Jacobian ``dF/dx1 = F_xdot / h + F_x / 2``.
+
+    The exact Jacobian is evaluated and factorised (sparse LU) only when the iteration slows down
+    (contraction above 0.3), fails or the step changes, and kept from step to step otherwise: on
+    Helios it costs ~15 residuals, so the solve takes 2-4 residuals per step instead of a Jacobian
+    per iteration. Converged when every correction is below 1e-12 (1 + |x_i|) or stalls at the
+    round-off floor (no longer halving, below 1e-9 (1 + |x_i|)): scaled by the states, unlike an
+    absolute residual tolerance, so it holds for positions of kilometres and forces of kN alike.
+    A step whose Newton iteration fails is split in two, down to 1/64 of the step."""
+
+    TOL, FLOOR, MAX_ITER, MAX_SPLIT = 1e-12, 1e-9, 20, 6
+
+    def __init__(self, model):
+        cache = _CACHE.setdefault(model, {})
+        if "midpoint" not in cache:
+            nx, nu, nw, npar = model.nx, model.nu, model.nw, model.npar
+            x1, xa = ca.SX.sym("x1", nx), ca.SX.sym("x0", nx)
+            u, w, p = ca.SX.sym("u", nu), ca.SX.sym("w", nw), ca.SX.sym("p", npar)
+            h = ca.SX.sym("h")
+            G = model.residual_w((x1 - xa) / h, 0.5 * (xa + x1), u, w, p)
+            cache["midpoint"] = (
+                ca.Function("midpoint_residual", [x1, xa, u, w, p, h], [G]),
+                ca.Function("midpoint_jacobian", [x1, xa, u, w, p, h], [ca.jacobian(G, x1)]))
+        self.G, self.J = cache["midpoint"]
+        self.lu = None                      # (h, factorisation)
+        self.last = None                    # (x0, x1, h) of the last step
+        self.n_residuals = self.n_jacobians = self.n_splits = 0
+
+    def _factorise(self, args, h):
+        from scipy.sparse import csc_matrix
+        from scipy.sparse.linalg import splu
+        Jd = self.J(*args)
+        self.n_jacobians += 1
+        sp = Jd.sparsity()
+        colind, row = sp.colind(), sp.row()
+        M = csc_matrix((np.array(Jd.nonzeros()), row, colind), shape=(sp.size1(), sp.size2()))
+        try:
+            self.lu = (h, splu(M))
+        except RuntimeError:                # singular: leave the step to be split
+            self.lu = None
+        return self.lu is not None
+
+    def _solve(self, x, t, h, p, inputs):
+        u, w = inputs(t + 0.5 * h, x)
+        last = self.last
+        # predictor: the last step's change (the iteration then starts O(h^2) from the solution)
+        x1 = x + (last[1] - last[0]) if last is not None and last[2] == h and \
+            np.array_equal(last[1], x) else x.copy()
+        fresh = False
+        if self.lu is None or self.lu[0] != h:
+            if not self._factorise([x1, x, u, w, p, h], h):
+                return None
+            fresh = True
+        prev = math.inf
+        for it in range(self.MAX_ITER):
+            r = np.array(self.G(x1, x, u, w, p, h)).ravel()
+            self.n_residuals += 1
+            if not np.all(np.isfinite(r)):
+                return None
+            dx = self.lu[1].solve(-r)
+            x1 = x1 + dx
+            size = np.max(np.abs(dx) / (1.0 + np.abs(x1)))
+            if size <= self.TOL * 1e-2:
+                return x1
+            if prev == math.inf:            # no contraction measured yet
+                prev = size
+                continue
+            theta = size / prev             # contraction of the (chord) iteration
+            if theta < 1 and theta / (1 - theta) * size <= self.TOL:
+                return x1                   # estimated remaining error below TOL
+            if fresh and size <= self.FLOOR and theta > 0.5:
+                return x1                   # stalled at the round-off floor
+            if theta > 0.2:
+                if fresh and theta >= 1:    # diverging with an exact Jacobian
+                    return None
+                if not fresh:
+                    if not self._factorise([x1, x, u, w, p, h], h):
+                        return None
+                    fresh = True
+                    size = math.inf
+            prev = size
+        return None
+
+    def step(self, x, t, h, p, inputs, depth=0):
+        x1 = self._solve(x, t, h, p, inputs)
+        if x1 is not None and np.all(np.isfinite(x1)):
+            self.last = (x, x1, h)
+            return x1
+        if depth >= self.MAX_SPLIT:
+            raise SolveError("simulation", f"mid-point Newton not converged at t = {t:g} s",
+                             [f"step {h:g} s split {depth} times; try a smaller dt"])
+        self.n_splits += 1
+        xm = self.step(x, t, 0.5 * h, p, inputs, depth + 1)
+        return self.step(xm, t + 0.5 * h, 0.5 * h, p, inputs, depth + 1)

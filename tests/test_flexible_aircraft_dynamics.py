@@ -108,3 +108,61 @@ def test_phugoid_root_locus_plot(helios, trims, tmp_path):
     assert np.all(np.diff(flex.eigenvalues.imag) > 0)          # the phugoid speeds up with payload
     path = fs.plot_root_locus(flex, rigid, tmp_path / "locus.png")
     assert path.stat().st_size > 10000
+
+
+def test_phugoid_grows_at_the_rate_of_its_eigenvalue_at_227_kg(helios, trims):
+    """Seed 001 / issue 11: at 227 kg the phugoid is unstable, and a small speed perturbation
+    (0.01 m/s) grows in the nonlinear simulation at the rate of its eigenvalue.
+
+    The state deviation is projected on the phugoid's left eigenvector (exact linearisation, the
+    eliminated quaternion component left out), which removes every other mode, and the growth rate
+    and frequency are fitted to the log and phase of the projection over 2-20 s (1.6 periods, the
+    amplitude grows ~12x to ~0.15 m/s). Measured: the rate within 0.02 % of Re(lambda) = 0.1369 1/s
+    and within 0.004 % of the mid-point map's own rate ln|(1 + lambda h/2)/(1 - lambda h/2)|/h
+    (h = 50 ms); asserted to 0.5 % (the map differs from the continuous rate by 0.02 %, and the
+    quadratic terms at this amplitude by less than 0.1 %)."""
+    from types import SimpleNamespace
+    from scipy.linalg import eig
+    op = trims[-1]
+    lin = at.linearize(helios, op)
+    ph = min((m for m in aircraft_modes(helios, lin) if m.name == "phugoid" and m.is_oscillatory),
+             key=lambda m: m.natural_frequency)
+    lam = ph.eigenvalue
+    assert lam.real > 0.05
+    ev, left = eig(lin.A, left=True, right=False)
+    ell = left[:, np.argmin(np.abs(ev - lam))]
+    x0 = np.array(op.x, float)
+    x0[helios.state_index("u")] += 0.01
+    h = 0.05
+    sim = at.simulate(helios, SimpleNamespace(x=x0, u=op.u, p=op.p), 20.0, points=81,
+                      method="midpoint", dt=h)
+    keep = [helios.state_index(s) for s in lin.state_names]
+    c = (sim.x[:, keep] - np.asarray(op.x)[keep]) @ ell.conj()
+    sel = sim.t >= 2.0
+    rate = np.polyfit(sim.t[sel], np.log(np.abs(c[sel])), 1)[0]
+    omega = np.polyfit(sim.t[sel], np.unwrap(np.angle(c[sel])), 1)[0]
+    rate_map = np.log(abs((1 + lam * h / 2) / (1 - lam * h / 2))) / h
+    assert abs(rate / lam.real - 1) < 0.005
+    assert abs(rate / rate_map - 1) < 0.005
+    assert abs(omega / lam.imag - 1) < 0.005
+
+
+def test_seed001_gust_study_rolls_left_climbs_and_runs_through(helios, trims, tmp_path):
+    """Issue 11: the gust study's 2 s case (seed 001's gust, mainly on the right wing, 227 kg) at 2
+    elements per member runs through the gust and after it (8 s here; the example runs the three
+    durations for 30 s, through the whip stall of the unstable phugoid near 27 s that used to stop
+    the mid-point Newton); the aircraft rolls left and climbs first, the quaternion norm holds to
+    1e-9, and the summary and the figure are written."""
+    from aerotrim.aircraft import flexible_studies as fs
+    sims = fs.gust_study(helios, trims[-1], durations=(2.0,), t_final=8.0)
+    sim = sims[2.0]
+    assert sim.t[-1] == 8.0
+    s = fs.gust_summary(sims)[2.0]
+    assert s["peak_roll"] < -0.2 and s["peak_roll_time"] < 3.0        # left wing down, in the gust
+    assert s["max_climb"] > 10.0
+    k = np.searchsorted(sim.t, 1.0)
+    assert sim["phi"][k] < 0 and sim["altitude"][k] > 0                # the first response
+    norm = sim["q0"] ** 2 + sim["q1"] ** 2 + sim["q2"] ** 2 + sim["q3"] ** 2
+    assert np.max(np.abs(norm - 1.0)) < 1e-9
+    path = fs.plot_gust(helios, sims, tmp_path / "gust.png", times=(0.0, 4.0, 8.0))
+    assert path.stat().st_size > 10000

@@ -27,7 +27,7 @@ from .. import frames
 from .flexible import phugoid, trim_payload
 
 __all__ = ["PhugoidLocus", "phugoid_locus", "plot_root_locus", "seed001_gust", "gust_study",
-           "earth_shape", "plot_gust"]
+           "gust_summary", "earth_shape", "plot_gust"]
 
 
 @dataclass
@@ -90,25 +90,33 @@ def seed001_gust(duration, center=(20.0, 20.0), start=0.0):
 
 
 def gust_study(aircraft, op, durations=(2.0, 4.0, 8.0), t_final=30.0, dt=0.05, points=None):
-    """Nonlinear simulations (implicit mid-point rule, step ``dt`` s, halved up to twice if its
-    Newton fails) from the trim ``op`` through :func:`seed001_gust` of each duration; dict
-    duration -> :class:`aerotrim.simulate` result. No stall model is active unless the aerofoils
-    set ``alpha_stall``, so an unstable phugoid that ends in a loop is only qualitative."""
-    from ..errors import SolveError
+    """Nonlinear simulations (implicit mid-point rule, step ``dt`` s; a step whose Newton solve
+    fails is split, see :func:`aerotrim.simulate`) from the trim ``op`` through
+    :func:`seed001_gust` of each duration; dict duration -> :class:`aerotrim.simulate` result.
+
+    No stall model is active unless the aerofoils set ``alpha_stall``, so an unstable phugoid that
+    ends in a whip stall or a loop (Helios at 227 kg after the 2 s gust: 87 deg nose up at
+    2.9 m/s near 27 s) is only qualitative there."""
     from ..simulate import simulate
     points = points or int(round(t_final / dt)) // 5 + 1
+    return {float(d): simulate(aircraft, op, t_final, points=points, method="midpoint", dt=dt,
+                               disturbances=seed001_gust(d)) for d in durations}
+
+
+def gust_summary(sims):
+    """Per gust duration (s): the peak roll angle (rad, signed: negative = left wing down), the
+    time it occurs (s), the altitude change at its largest gain and loss (m), the lateral drift (m),
+    and the tip deflection range (m), as a dict of dicts."""
     out = {}
-    for d in durations:
-        h = dt
-        for attempt in range(3):      # the mid-point Newton may need a smaller step late in a
-            try:                      # large-amplitude (unstable phugoid) response
-                out[float(d)] = simulate(aircraft, op, t_final, points=points, method="midpoint",
-                                         dt=h, disturbances=seed001_gust(d))
-                break
-            except SolveError:
-                if attempt == 2:
-                    raise
-                h = h / 2
+    for d, sim in sims.items():
+        phi, h = sim["phi"], sim["altitude"] - sim["altitude"][0]
+        k = int(np.argmax(np.abs(phi)))
+        out[d] = {"peak_roll": float(phi[k]), "peak_roll_time": float(sim.t[k]),
+                  "max_climb": float(h.max()), "max_descent": float(h.min()),
+                  "east_drift": float(sim["east"][-1] - sim["east"][0]),
+                  "tip_deflection_min": float(sim["tip_deflection"].min()),
+                  "tip_deflection_max": float(sim["tip_deflection"].max()),
+                  "t_end": float(sim.t[-1])}
     return out
 
 
@@ -152,7 +160,7 @@ def plot_gust(aircraft, sims, path, times=(0.0, 5.0, 12.0, 18.0, 24.0, 30.0)):
             k = int(np.argmin(np.abs(sim.t - t)))
             xk = np.array([sim[s][k] for s in aircraft.state_names])
             for name, pts in earth_shape(aircraft, xk).items():
-                ax.plot(pts[:, 1], pts[:, 2], "-", color=plt.cm.plasma(t / max(times)),
+                ax.plot(pts[:, 1], pts[:, 2], "-", color=plt.cm.plasma(t / max(max(times), 1e-9)),
                         label=f"t = {sim.t[k]:.0f} s" if name == aircraft.structure.members[0].name
                         else None)
         ax.set_xlabel("east (m)")
