@@ -466,13 +466,14 @@ def _candidate(m, rule):
 
 
 def _growth(modes, rule, oscillatory=True):
-    """``(largest g - ONSET, mode)`` among the elastic flutter candidates (oscillatory or real
-    roots); > 0 unstable."""
+    """``(measure, mode)`` of the least stable candidate, > 0 unstable: for oscillatory roots the
+    largest ``g - ONSET``; for real roots (divergence) the largest real part (1/s; their ``g`` is
+    +-2, no measure of distance to the crossing)."""
     best, mode = -np.inf, None
     for m in modes:
         if not _candidate(m, rule) or m.is_oscillatory != oscillatory:
             continue
-        g = float(damping_g(m.eigenvalue)) - ONSET
+        g = (float(damping_g(m.eigenvalue)) - ONSET) if oscillatory else m.eigenvalue.real
         if g > best:
             best, mode = g, m
     return best, mode
@@ -525,7 +526,7 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
     FlightFlutterResult
         ``flutter_speed`` (m/s), ``flutter_frequency`` (rad/s; ``flutter_frequency_hz``),
         ``flutter_mode`` (elastic mode name at the crossing), ``divergence_speed`` (a real elastic
-        root crossing zero), ``damping`` ``g = 2 Re(s)/|s|`` (negative stable) and ``frequency``
+        root crossing zero, linearly interpolated in its real part), ``damping`` ``g = 2 Re(s)/|s|`` (negative stable) and ``frequency``
         (rad/s) of the tracked branches, ``rigid_crossings`` (not flutter), the trims and the named
         modes of every speed. ``flutter_speed`` is None when no elastic root crosses in the range.
     """
