@@ -89,10 +89,12 @@ def test_patil_flying_wing_flutter_with_rigid_body_constraints_seed_001_table(fl
     seed 001's ordering, which is for a blended wing body): the first flutter of the constrained
     aircraft is an antisymmetric wing torsion-bending mode (the two wings flutter in opposition),
     which the symmetric plunge and pitch freedoms do not touch: fully constrained = + plunge =
-    + pitch and plunge. Free flight frees roll and yaw, which couple with that mode: no elastic
-    root crosses below 34 m/s; a roll-coupled mode (more body than strain kinetic energy, so a
-    rigid-body mode by the naming rule) crosses at a higher speed and is reported as a rigid-body
-    crossing, not flutter."""
+    + pitch and plunge (29.2 m/s, 2.21 Hz at 4 elements per wing; 25.8 m/s, 2.38 Hz at the
+    problem's 8). Free flight frees roll and yaw, which couple with that mode: no elastic root
+    crosses below 34 m/s; a roll-coupled mode near 3.4 Hz (more body than strain kinetic energy,
+    so a rigid-body mode by the naming rule, but with strain energy about 60 % of its kinetic
+    energy) crosses at about 31.8 m/s: a rigid-body crossing, or body-coupled flutter with
+    ``coupled_share``."""
     ac, rows, trims = flying_wing_table
     r_all, r_pl, r_pp, r_free = (rows[name] for name, _ in SEED001_CASES)
     assert 26.0 < r_all.flutter_speed < 32.0
@@ -108,7 +110,7 @@ def test_patil_flying_wing_flutter_with_rigid_body_constraints_seed_001_table(fl
     v = dict(zip(sys.state_names, m.raw))
     big = max(abs(v["right_wing_e3_twist_dot"]), abs(v["right_wing_e3_flap_dot"]))
     assert max(abs(v[s]) for s in ("w", "q", "theta", "altitude")) < 1e-8 * big
-    assert r_free.flutter_speed is None or r_free.flutter_speed > r_all.flutter_speed
+    assert r_free.flutter_speed is None
     assert r_all.flutter_frequency_hz == pytest.approx(r_all.flutter_frequency / (2 * np.pi))
     assert json.loads(r_all.to_json())["constrain"] == list(constraint_set("all"))
     # counted as body-freedom flutter (strain energy >= 25 % of its kinetic energy), the
