@@ -351,7 +351,15 @@ def _differential_states(Fxd, model):
     alg = [i for i in range(nx) if col[i] <= tol]
     dif = [i for i in range(nx) if col[i] > tol]
     if dif:
-        sv = np.linalg.svd(Fxd[:, dif], compute_uv=False)
+        # singularity is invariant under row and column scaling, the singular values are not: the
+        # check is made on the equilibrated matrix (rows, then columns, to unit largest entry), so
+        # equations in different units do not look singular (the Helios at 8 elements per member:
+        # strain rows scaled by 1/K_ii next to unit kinematic rows)
+        M = Fxd[:, dif]
+        row = np.abs(M).max(axis=1)
+        M = M / np.where(row > 0.0, row, 1.0)[:, None]
+        M = M / np.abs(M).max(axis=0)[None, :]
+        sv = np.linalg.svd(M, compute_uv=False)
         if sv[-1] <= 1e-12 * sv[0]:
             raise InputError("model", model.name, "equations solvable for the state derivatives "
                              "(dF/dxdot singular beyond states whose derivative appears nowhere)")
