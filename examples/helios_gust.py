@@ -8,7 +8,8 @@ rule, 50 ms steps). Writes the trajectories and the deformed aircraft at 0, 5, 1
 (``helios_gust.png``) and prints the peak roll, altitude changes and tip deflections.
 
 No stall model is active, so the late, large-amplitude part of the unstable phugoid (a whip stall
-near 27 s after the 2 s gust) is qualitative.
+near 27 s after the 2 s gust, a dive after the 8 s gust) is qualitative; the roll angle printed for
+the whole run is the Euler angle, which jumps by 180 deg when the pitch passes 90 deg.
 
 Run:  python examples/helios_gust.py --out out_folder [--elements 4] [--quick]
 (``--quick``: 2 elements per member and 3 s, for the smoke test.)
@@ -38,12 +39,14 @@ def main(out, elements=4, t_final=30.0, durations=(2.0, 4.0, 8.0)):
         sims.update(fs.gust_study(ac, op, durations=(d,), t_final=t_final))
         print(f"gust {d:g} s: simulated {sims[d].t[-1]:g} s in {time.perf_counter() - t0:.1f} s "
               f"({sims[d].notes[-1]})")
-    print("gust (s)  peak roll (deg) at (s)  climb (m)  descent (m)  east drift (m)  "
-          "tip deflection (m)")
-    for d, s in fs.gust_summary(sims).items():
-        print(f"{d:8g}  {s['peak_roll'] * 57.29578:15.1f} {s['peak_roll_time']:7.1f}  "
-              f"{s['max_climb']:9.2f}  {s['max_descent']:11.2f}  {s['east_drift']:14.2f}  "
-              f"{s['tip_deflection_min']:.2f} to {s['tip_deflection_max']:.2f}")
+    for until, label in ((10.0, "first 10 s (the gust response)"), (None, "whole run")):
+        print(f"{label}:")
+        print("  gust (s)  peak roll (deg) at (s)  climb (m)  descent (m)  east drift (m)  "
+              "tip deflection (m)")
+        for d, s in fs.gust_summary(sims, until=until).items():
+            print(f"  {d:8g}  {s['peak_roll'] * 57.29578:15.1f} {s['peak_roll_time']:7.1f}  "
+                  f"{s['max_climb']:9.2f}  {s['max_descent']:11.2f}  {s['east_drift']:14.2f}  "
+                  f"{s['tip_deflection_min']:.2f} to {s['tip_deflection_max']:.2f}")
     times = tuple(t for t in (0.0, 5.0, 12.0, 18.0, 24.0, 30.0) if t < t_final) + (t_final,)
     path = fs.plot_gust(ac, sims, out / "helios_gust.png", times=times)
     print(f"wrote {path}")

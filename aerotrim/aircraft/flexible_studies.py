@@ -103,20 +103,25 @@ def gust_study(aircraft, op, durations=(2.0, 4.0, 8.0), t_final=30.0, dt=0.05, p
                                disturbances=seed001_gust(d)) for d in durations}
 
 
-def gust_summary(sims):
-    """Per gust duration (s): the peak roll angle (rad, signed: negative = left wing down), the
-    time it occurs (s), the altitude change at its largest gain and loss (m), the lateral drift (m),
-    and the tip deflection range (m), as a dict of dicts."""
+def gust_summary(sims, until=None):
+    """Per gust duration (s), over ``0 <= t <= until`` (s; default the whole run): the peak roll
+    angle (rad, signed: negative = left wing down) and when it occurs (s), the largest altitude
+    gain and loss (m), the lateral drift (m) and the tip deflection range (m), as a dict of dicts.
+
+    The roll angle is the Euler angle phi: past theta = +-90 deg (a whip stall or a loop) it jumps
+    by pi, so choose ``until`` before that to get the gust's own roll response."""
     out = {}
     for d, sim in sims.items():
-        phi, h = sim["phi"], sim["altitude"] - sim["altitude"][0]
+        sel = sim.t <= (np.inf if until is None else until)
+        t = sim.t[sel]
+        phi, h = sim["phi"][sel], sim["altitude"][sel] - sim["altitude"][0]
+        tip = sim["tip_deflection"][sel]
         k = int(np.argmax(np.abs(phi)))
-        out[d] = {"peak_roll": float(phi[k]), "peak_roll_time": float(sim.t[k]),
+        out[d] = {"peak_roll": float(phi[k]), "peak_roll_time": float(t[k]),
                   "max_climb": float(h.max()), "max_descent": float(h.min()),
-                  "east_drift": float(sim["east"][-1] - sim["east"][0]),
-                  "tip_deflection_min": float(sim["tip_deflection"].min()),
-                  "tip_deflection_max": float(sim["tip_deflection"].max()),
-                  "t_end": float(sim.t[-1])}
+                  "east_drift": float(sim["east"][sel][-1] - sim["east"][0]),
+                  "tip_deflection_min": float(tip.min()), "tip_deflection_max": float(tip.max()),
+                  "t_end": float(t[-1])}
     return out
 
 
