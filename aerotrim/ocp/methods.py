@@ -130,7 +130,7 @@ class Collocation:
         """
         S = stage
         d = self.degree
-        sym = S.sym
+        sym = S.sym if implicit else S.f_sym   # explicit: the symbols of the model's dynamics
         z0 = sym.sym("z0", S.nz)
         Zc = sym.sym("Zc", S.nz, d)
         v = sym.sym("v", S.nv)
@@ -204,7 +204,7 @@ class MultipleShooting:
 def rk4_interval(stage, substeps):
     """Classical RK4 over one interval with ``substeps`` equal steps, including the quadrature."""
     S = stage
-    sym = S.sym
+    sym = S.f_sym
     z0, v, p = sym.sym("z0", S.nz), sym.sym("v", S.nv), sym.sym("p", S.np)
     t0, h, T = sym.sym("t0"), sym.sym("h"), sym.sym("T")
 

@@ -31,6 +31,9 @@ the discretisation::
     signal = "phi"
     lower = 1.047
 
+    [model_options]              # optional: top-level keys of the model's problem file
+    elements = 2                 # replaced before building it (checked by the model's schema)
+
     [objective]
     minimise = "time"            # or "effort"
     effort = { elevator = 0.01 } # integral of weighted (u - u_trim)^2 added to the objective
@@ -57,11 +60,16 @@ from pathlib import Path
 
 from .. import conditions as _conditions
 from ..errors import InputError, UnknownNameError
+from ..io.tables import ANY, Free
 from ..problems import number, section
 from .manoeuvre import Manoeuvre
 from .methods import Collocation, MultipleShooting
 
-__all__ = ["from_problem", "condition_from_table", "method_from_table"]
+__all__ = ["from_problem", "condition_from_table", "method_from_table", "PROBLEM_SCHEMA"]
+
+#: keys of a manoeuvre spec beyond :data:`aerotrim.io.schemas.MANOEUVRE`: ``[model_options]``
+#: holds overrides of the model file's top-level keys (validated by the model's own schema)
+PROBLEM_SCHEMA = {"model_options": Free(ANY)}
 
 _CONDITIONS = {name: getattr(_conditions, name)
                for name in ("LevelFlight", "Climb", "Turn", "PullUp", "Equilibrium")}
@@ -137,7 +145,7 @@ def from_problem(data):
     base = Path(data.get("_path", ".")).parent
     if model_ref.endswith(".toml") and not Path(model_ref).is_absolute():
         model_ref = str(base / model_ref)
-    model = load(model_ref)
+    model = load(model_ref, **section(data, "model_options", required=False))
     final_time = data.get("final_time", "free")
     if isinstance(final_time, str) and final_time != "free":
         raise InputError(f"{Path(data.get('_path', 'manoeuvre')).name}: final_time", final_time, "'free' or a time in s")

@@ -24,7 +24,14 @@ class Stage:
         m = ocp.model
         self.ocp = ocp
         self.model = m
+        # SX wherever the equations allow it: a model whose xdot needs a numerical solve (a
+        # state-dependent mass matrix, an equation nonlinear in xdot) has MX dynamics and so MX
+        # manoeuvre symbols, but its residual and outputs may be SX; then the user functions are
+        # expanded to SX and implicit collocation expands the NLP (exact SX derivatives, as
+        # for an explicit SX model), and only the explicit dynamics keep their MX form
         self.sym = ocp.sym
+        if ocp.sym is ca.MX and m.residual.is_a("SXFunction") and m.outputs.is_a("SXFunction"):
+            self.sym = ca.SX
         self.nx, self.nu, self.np = m.nx, m.nu, m.npar
         self.rated = [i for i, n in enumerate(m.control_names) if n in ocp.rate_bounds]
         self.nz = self.nx + len(self.rated)
@@ -39,7 +46,13 @@ class Stage:
         self.z_scale = np.array([scale_of(n) for n in m.state_names]
                                 + [scale_of(m.control_names[i]) for i in self.rated], float)
         self.v_scale = np.array([scale_of(n) for n in m.control_names], float)
-        self._build_functions()
+        try:
+            self._build_functions()
+        except RuntimeError:          # a user expression that SX cannot evaluate: stay MX
+            if self.sym is ocp.sym:
+                raise
+            self.sym = ocp.sym
+            self._build_functions()
         self._build_bounds()
 
     # ------------------------------------------------------------------ functions
@@ -62,7 +75,14 @@ class Stage:
         t, T = S.sym("t"), S.sym("T")
         x, u, udot = self._split(z, v)
         rates = ca.vertcat(*[v[i] for i in self.rated]) if self.rated else S(0, 1)
-        self.f = ca.Function("f", [z, v, p], [ca.vertcat(m.dynamics(x, u, p), rates)],
+        # the explicit dynamics in the symbols of the model's dynamics (MX when xdot comes from a
+        # numerical solve, even when the residual and the user functions are SX)
+        F = ca.SX if m.dynamics.is_a("SXFunction") else ca.MX
+        self.f_sym = F
+        fz, fv, fp = F.sym("z", self.nz), F.sym("v", self.nv), F.sym("p", self.np)
+        fx, fu, _ = self._split(fz, fv)
+        frates = ca.vertcat(*[fv[i] for i in self.rated]) if self.rated else F(0, 1)
+        self.f = ca.Function("f", [fz, fv, fp], [ca.vertcat(m.dynamics(fx, fu, fp), frates)],
                              ["z", "v", "p"], ["zdot"])
         self.residual = ca.Function(
             "residual", [zd, z, v, p],
@@ -73,20 +93,22 @@ class Stage:
         user_in = [ocp._t, ocp._x, ocp._u, ocp._udot, ocp._p, ocp._T]
 
         def compose(name, exprs):
-            e = ca.vertcat(*exprs) if exprs else S(0, 1)
+            e = ca.vertcat(*exprs) if exprs else ocp.sym(0, 1)
             F = ca.Function(name + "_user", user_in, [e])
+            if S is ca.SX and not F.is_a("SXFunction"):
+                F = F.expand()
             return ca.Function(name, [t, z, v, p, T], [F(t, x, u, udot, p, T)],
                                ["t", "z", "v", "p", "T"], [name])
 
         L = ocp.lagrange
-        self.lagrange = compose("lagrange", [sum(L[1:], L[0])] if L else [S(0)])
+        self.lagrange = compose("lagrange", [sum(L[1:], L[0])] if L else [ocp.sym(0)])
         self.path = compose("path", [b.expr for b in ocp.paths])
         self.path_lower = np.array([b.lower for b in ocp.paths])
         self.path_upper = np.array([b.upper for b in ocp.paths])
         self.path_labels = [b.label for b in ocp.paths]
         self.ng = len(ocp.paths)
         M = ocp.mayer
-        self.mayer = compose("mayer", [sum(M[1:], M[0])] if M else [S(0)])
+        self.mayer = compose("mayer", [sum(M[1:], M[0])] if M else [ocp.sym(0)])
         self.initial = compose("initial", [b.expr for b in ocp.initial_constraints])
         self.final = compose("final", [b.expr for b in ocp.final_constraints])
         self.waypoints = [(f, compose(f"waypoint_{i}", [b.expr]), b)

@@ -165,7 +165,8 @@ class Transcription:
         self.lbg = np.concatenate(lbg) if lbg else np.zeros(0)
         self.ubg = np.concatenate(ubg) if ubg else np.zeros(0)
         self.nlp = {"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}
-        self.expand = S.sym is ca.SX and not sundials and method.expand
+        self.expand = (S.sym is ca.SX and not sundials and method.expand
+                       and F.is_a("SXFunction"))    # not when the interval holds an MX solve
         self.n_w = w.numel()
         self._derivatives = None
         if self.expand and self.collocation:
