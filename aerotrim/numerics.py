@@ -1,4 +1,4 @@
-"""Newton solvers for small square nonlinear systems ``g(z, theta) = 0`` with exact Jacobians.
+"""Newton solvers for square nonlinear systems ``g(z, theta) = 0`` with exact Jacobians.
 
 Two solvers share one compiled CasADi residual ``g(z, theta)`` (``z`` the unknowns, ``theta``
 numeric parameters that change from solve to solve without a rebuild):

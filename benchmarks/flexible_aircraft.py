@@ -21,6 +21,19 @@ cost, the cost of one finite-difference Jacobian) and the measured growth of the
 Timings are medians of ``--repeat`` runs (at least 3); the load average is printed with every table.
 
 Run:  python benchmarks/flexible_aircraft.py [--elements 2 4 8] [--repeat 3] [--build-limit 8]
+
+Measured (one run of ``--elements 2 4 8 16 --build-limit 8``, 2 cores shared, load 3-5.6):
+``at.load("helios")`` 0.75 s. At 4 / 8 elements per member (205 / 397 states, 411 / 795 trim
+unknowns): first trim 19.7 / 74.3 s CPU (the residual Jacobians, 8.2e6 / 2.85e7 operations), first
+linearisation after it 5.2 / 14.6 s CPU; one exact Jacobian 65 / 223 ms against 427 / 2082 ms for
+one forward-difference Jacobian; 150 kg from the 140 kg trim (predictor) 5 chord steps with one
+Jacobian, 0.084 / 0.23 s, fsolve with MINPACK's differences fails (ier=5, no progress from the
+start), with a max(|z|, 1) step it takes 1.26 / 4.26 s (x15 / x19); with the 140 kg Jacobian kept,
+8 steps and no Jacobian, 0.020 / 0.029 s (fsolve given that Jacobian x62 / x147); cold trim 10
+steps, 2 Jacobians, 0.20 / 0.47 s, fsolve (MINPACK, converges) x3.3 / x6.3; at.linearize
+0.09 / 0.30 s against central differences 5.8 / 36 s, max relative difference 1.7e-10 / 1.9e-9.
+The build grows about 3.7x per doubling of the elements (16 per member, 781 states, not built:
+about 280 s CPU and 1e8 operations by that growth; one forward-difference Jacobian there 13 s).
 """
 
 import argparse
