@@ -2,12 +2,23 @@
 
 The model's equations ``F(x', x, u, w, p) = 0`` are integrated from a start point with
 
-* ``method="cvodes"`` (default): the exact explicit dynamics ``x' = f(x, u, w, p)`` (implicit
-  equations solved exactly by :attr:`Model.dynamics`), CVODES BDF with tolerance ``tolerance``;
+* ``method="cvodes"`` (default): the exact explicit dynamics ``x' = f(x, u, w, p)`` (the implicit
+  equations solved exactly by a sparse LU), CVODES BDF with tolerance ``tolerance`` and the exact
+  Jacobian ``-F_x'^-1 F_x`` (see :func:`_ode_function`); order at most 2 when the model has fast,
+  lightly damped modes (``max_order``);
 * ``method="idas"``: the implicit equations as a DAE ``x' = z, 0 = F(z, x, u, w, p)`` (IDAS);
 * ``method="midpoint"``: the implicit mid-point rule on ``F`` with fixed step ``dt`` (second order,
-  A-stable, energy-conserving for a linear undamped structure; for stiff beam models), Newton with
-  the exact Jacobian at every step.
+  A-stable, energy-conserving for a linear undamped structure; for stiff beam models and the
+  fastest choice for free-flying flexible aircraft), Newton with a kept exact Jacobian, a step
+  split in two where Newton fails.
+
+Speed on Helios at 227 kg (2 cores shared, 10 s simulated from a 0.1 m/s speed perturbation, the
+functions built once per model, first call in brackets): 2 elements per member (109 states)
+mid-point 1.9 s (20 s), CVODES 47 s (105 s; before: 256 s for 1 s simulated, its Jacobian
+differentiated through the linear solve and BDF5 creeping at the ~5000 rad/s undamped extension
+modes); 4 elements (205 states) mid-point 6.2 s (63 s), CVODES 256 s (410 s). The mid-point's
+50 ms steps follow CVODES at 1e-8 to 0.1 % of the airspeed deviation there; CVODES at order 2
+needs ~640 steps per simulated second for 1e-8 (~70 for 1e-6, 1 % error).
 
 Controls and disturbances are given as numbers, functions of time, or laws of time and state:
 
