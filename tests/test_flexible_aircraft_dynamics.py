@@ -39,9 +39,12 @@ def test_phugoid_against_payload_flexible_and_rigid(helios, trims):
     """Seed 001: the flexible aircraft's phugoid turns unstable with payload, the rigid
     aircraft's (stiffness x 1e4) stays stable over 0-227 kg.
 
-    Seed 001 puts the onset at about 152 kg; this model finds it at about 120 kg (bisection below;
-    2 or 4 elements per panel, quasi-steady or Peters inflow: 117-122 kg), short of the issue's
-    130-175 kg acceptance window. The test pins the measured onset so a change is noticed."""
+    Seed 001 puts the onset at about 152 kg; this model with REFERENCES.md's geometry finds it at
+    about 120 kg (bisection below; 2 or 4 elements per panel, quasi-steady or Peters inflow:
+    117-122 kg). The onset is set by the payload's height below the spar, which Patil & Hodges'
+    flap table pins at the stated 0.91 m; carried on the spar the same model puts it at 157 kg,
+    inside issue 11's 130-175 kg window (evidence and decision:
+    tests/test_helios_phugoid_onset.py). The test pins the measured onset so a change is noticed."""
     sig = [phugoid(helios, op).eigenvalue.real for op in trims]
     assert sig[0] < 0 and sig[1] < 0 and sig[2] < 0
     assert sig[3] > 0 and sig[4] > 0 and sig[5] > 0
