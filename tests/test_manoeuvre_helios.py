@@ -1,0 +1,101 @@
+"""Optimal control on the free-flying very flexible Helios (issue 11): the built-in spec
+``manoeuvres/helios_climb`` and the generic ``Manoeuvre`` path it goes through.
+
+What is checked here (cheap): the spec loads the flexible aircraft with its ``[model_options]``
+(strictly validated by the model's own schema), starts in level-flight trim, ends in level-flight
+trim 20 m higher, and its manoeuvre is transcribed through the same Stage as the Navion's: SX
+user functions and an SX implicit-collocation interval (the aircraft's explicit dynamics need an
+MX linear solve, its residual is SX), no aircraft-specific branch. The physics that makes the
+tip-deflection bound the binding one is checked by trims: thrust bends the wing up, so a steady
+full-throttle climb exceeds the bound that the level-flight start respects, and the best steady
+climb within the bound is slower than the full-throttle one. Those two steady climb rates bracket
+the minimum time by excess power (20 m of potential energy, same speed at start and end).
+
+The full collocation solve is not run here (see the spec's header: build and iteration cost).
+"""
+
+import numpy as np
+import pytest
+
+import aerotrim as at
+from aerotrim.errors import InputError
+from aerotrim.ocp.stage import Stage
+
+SPEED = 12.192        # m/s
+GAIN = 20.0           # m
+
+
+@pytest.fixture(scope="module")
+def climb():
+    return at.load("manoeuvres/helios_climb")
+
+
+def _tip_bound(ocp):
+    (b,) = [b for b in ocp.paths if b.label == "bound on tip_deflection"]
+    return b
+
+
+def _steady_climb(ocp, **kwargs):
+    """A steady straight climb at the start speed, its climb rate released (m/s)."""
+    return at.trim(ocp.model, at.Climb(speed=SPEED, altitude=10.0, climb_angle=0.03),
+                   free=["climb_rate"], guess=ocp.start_trim, **kwargs)
+
+
+def test_helios_climb_spec_loads_the_flexible_aircraft_with_its_model_options(climb):
+    ocp = climb
+    m = ocp.model
+    assert type(m).__name__ == "FlexibleAircraft"
+    assert m.nx == 13 + 6 * 1 * 4 * 2                    # [model_options] elements = 1
+    op = ocp.start_trim
+    assert op.max_residual < 1e-10
+    assert op.outputs["airspeed"] == pytest.approx(SPEED, abs=1e-9)
+    assert ocp.initial_values["altitude"] == 0.0
+    ((cond, free),) = ocp.final_conditions
+    assert isinstance(cond, at.LevelFlight) and cond.altitude == GAIN and cond.speed == SPEED
+    assert set(free) == {"north", "east"}
+    assert ocp.free_time and ocp.time_weight == 1.0
+    assert ocp.method.kind == "collocation"
+
+
+def test_helios_climb_goes_through_the_generic_sx_stage(climb):
+    """The flexible aircraft's xdot needs an MX linear solve (state-dependent mass matrix), its
+    residual and outputs are SX: the stage works in SX and implicit collocation is SX, exactly
+    as for an explicit SX model such as the Navion."""
+    ocp = climb
+    assert not ocp.model.dynamics.is_a("SXFunction") and ocp.model.residual.is_a("SXFunction")
+    S = Stage(ocp)
+    assert S.sym is __import__("casadi").SX and S.f_sym is __import__("casadi").MX
+    assert S.path.is_a("SXFunction") and S.residual.is_a("SXFunction")
+    F = ocp.method.interval_function(S, implicit=True)
+    assert F.is_a("SXFunction")
+    # the tip bound as a path constraint: at the start trim it holds with margin
+    g = np.array(S.path(0.0, np.concatenate([ocp.start_trim.x, ocp.start_trim.u[[0, 2]]]),
+                        np.zeros(S.nv), ocp.parameter_values, 40.0)).ravel()
+    tip = g[ocp.paths.index(_tip_bound(ocp))]
+    assert tip == pytest.approx(ocp.start_trim.outputs["tip_deflection"], abs=1e-12)
+    assert tip < _tip_bound(ocp).upper - 0.05
+
+
+def test_helios_model_options_are_checked_by_the_model_schema(tmp_path):
+    text = open(at.problems.problem_path("manoeuvres/helios_climb")).read()
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text.replace("elements = 1", "elementz = 1", 1))
+    with pytest.raises(InputError, match="elementz"):
+        at.load(str(bad))
+
+
+def test_thrust_bends_the_wing_so_the_tip_bound_limits_the_steady_climb(climb):
+    ocp = climb
+    b = _tip_bound(ocp)
+    level_tip = ocp.start_trim.outputs["tip_deflection"]
+    full = _steady_climb(ocp, fix={"throttle": 1.0})
+    bounded = _steady_climb(ocp, constraints={"tip_deflection": b.upper})
+    assert level_tip < b.upper < full.outputs["tip_deflection"]     # the bound binds in a climb
+    assert bounded.controls["throttle"] < 1.0
+    rate_full, rate_bounded = full.outputs["climb_rate"], bounded.outputs["climb_rate"]
+    assert 0.3 < rate_bounded < rate_full < 1.0                       # m/s
+    # excess power: t >= 20 m / best climb rate at full throttle (same start and end speed);
+    # the spec's guess lies between that and the steady climb within the bound
+    t_min, t_bounded = GAIN / rate_full, GAIN / rate_bounded
+    assert t_min < ocp.guess_time < t_bounded + 15.0
+    assert ocp.time_bounds[0] < t_min
