@@ -46,10 +46,15 @@ def jacobians(model, state_blocks=True, disturbances=True):
         # F's blocks from the model (built once, shared with the trim), the rest differentiated
         # here in an SX Function of its own, joined by an MX Function
         if "jacobians_outputs" not in model._cache:
+            # by blocks of 16 outputs: light rows (strip positions) and heavy ones (the load
+            # factor: every strip load) then get their own AD mode (Helios at 4 elements per
+            # member: 2.9 s CPU instead of 4.5 for the whole output Jacobian at once)
             h = model.outputs_implicit(xd, x, u, p)
+            rows = [h[i:min(i + 16, model.ny)] for i in range(0, model.ny, 16)] or [h]
             model._cache["jacobians_outputs"] = ca.Function(
                 "jacobians_outputs", [xd, x, u, p],
-                [ca.jacobian(h, v) for v in (xd, x, u, p)] + [ca.jacobian(model.invariants(x), x)])
+                [ca.vertcat(*[ca.jacobian(r, v) for r in rows]) for v in (xd, x, u, p)]
+                + [ca.jacobian(model.invariants(x), x)])
         args = [ca.MX.sym(k, n) for k, n in zip(names_in, (model.nx, model.nx, model.nu, model.npar))]
         F_xd, F_x, F_u, F_p = own()(*args)
         if not state_blocks:
