@@ -140,7 +140,8 @@ class ModeTable(list):
         return [m.to_dict() for m in self]
 
     def __str__(self):
-        head = (f"{'mode':<18s} {'eigenvalue':>24s} {'omega_n rad/s':>13s} {'zeta':>8s} "
+        wn = max([18] + [len(m.name) for m in self])      # the name column fits the longest name
+        head = (f"{'mode':<{wn}s} {'eigenvalue':>24s} {'omega_n rad/s':>13s} {'zeta':>8s} "
                 f"{'period s':>9s} {'t_half s':>9s} {'t_double s':>10s}")
         lines = [head, "-" * len(head)]
         f = lambda v: "-" if not math.isfinite(v) else f"{v:.3f}"
@@ -148,7 +149,7 @@ class ModeTable(list):
             w = abs(m.eigenvalue)
             ev = f"{_clean(m.eigenvalue.real, w):.5f} {_clean(m.eigenvalue.imag, w):+.5f}i"
             zeta = "-" if m.neutral or not math.isfinite(m.damping_ratio) else f"{m.damping_ratio:.4f}"
-            lines.append(f"{m.name:<18s} {ev:>24s} {_clean(w):13.4f} "
+            lines.append(f"{m.name:<{wn}s} {ev:>24s} {_clean(w):13.4f} "
                          f"{zeta:>8s} {f(m.period):>9s} {f(m.time_to_half):>9s} "
                          f"{f(m.time_to_double):>10s}")
         lines.append(f"(zeta: damping ratio, - for a neutral mode; t_half / t_double: time to half / "
