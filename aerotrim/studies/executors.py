@@ -8,7 +8,8 @@ hands the finished rows to ``on_rows`` (a list: the rows that arrived together) 
 - :class:`ProcessPool`: ``concurrent.futures.ProcessPoolExecutor`` with N workers (forkserver
   start on Linux with aerotrim preloaded, so a worker starts in milliseconds); workers ignore
   SIGINT (the parent handles Ctrl-C) and use one BLAS thread. Each row is sent to the parent
-  through a queue as its case finishes; the parent commits whatever has arrived each time it
+  through a queue as its case finishes (rows of cases finishing within 50 ms of the last one sent
+  come with the batch's result instead); the parent commits whatever has arrived each time it
   wakes up (a batch finished, or every 50 ms), in one transaction. A worker that dies (killed, out of
   memory) breaks the pool: the rows already sent are kept, the pool is restarted and the
   unfinished cases of the batches in flight run again (a batch resumes after its last committed
@@ -84,13 +85,25 @@ def _noop():
     return os.getpid()
 
 
+#: a finished case's row goes to the parent at once unless one went less than this long ago (s)
+ROW_INTERVAL = 0.05
+
+
 def _pool_batch(spec_json, batch, functions, token=None):
     """A pool task: :func:`run_batch`, each row also sent to the parent as its case finishes,
     tagged ``(token, row)`` with the run's token (a pool kept open for another run must not take a
-    late row of an earlier one)."""
+    late row of an earlier one). Rows of cases that finish within :data:`ROW_INTERVAL` of the last
+    one sent are not sent separately: the batch's result, which carries every row, brings them
+    (cases of a few ms each would otherwise cost the parent two receptions per case); a killed
+    worker's unsent rows are computed again when its batch resumes."""
     q = _ROWS["queue"]
-    return run_batch(spec_json, batch, None if q is None else (lambda row: q.put((token, row))),
-                     functions)
+
+    def emit(row):
+        now = time.monotonic()
+        if now - _ROWS.get("last", -float("inf")) >= ROW_INTERVAL:
+            q.put((token, row))
+            _ROWS["last"] = now
+    return run_batch(spec_json, batch, None if q is None else emit, functions)
 
 
 class ProcessPool:
