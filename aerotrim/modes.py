@@ -157,6 +157,17 @@ class ModeTable(list):
         return "\n".join(lines)
 
 
+def upper_root(lam, tol=1e-12):
+    """One root per conjugate pair: ``None`` for the lower member (Im < 0, relative to ``tol``),
+    else the root with a round-off imaginary part set to 0 (a real mode)."""
+    l = complex(lam)
+    if l.imag < -tol * max(1.0, abs(l)):
+        return None
+    if abs(l.imag) <= tol * max(1.0, abs(l)):
+        return complex(l.real, 0.0)
+    return l
+
+
 def _scaling(units, lam, speed):
     """Per-state factors that make eigenvector components comparable (dimensionless)."""
     w = max(abs(lam), 1e-9)
@@ -200,11 +211,9 @@ def modal_analysis(A, state_names, units, groups=None, speed=None, neutral_tol=1
         modes.append(Mode(f"neutral {state_names[j]}", 0j, v, list(state_names)))
     lam, vec_r = np.linalg.eig(A[np.ix_(rest, rest)]) if rest else (np.zeros(0), np.zeros((0, 0)))
     for i in np.argsort(np.abs(lam)):
-        l = complex(lam[i])
-        if l.imag < -1e-12 * max(1.0, abs(l)):
+        l = upper_root(lam[i])
+        if l is None:
             continue
-        if abs(l.imag) <= 1e-12 * max(1.0, abs(l)):
-            l = complex(l.real, 0.0)
         vfull = np.zeros(n, complex)
         vfull[rest] = vec_r[:, i]
         if ignorable and abs(l) > neutral_tol:   # (l I - A_ii) v_i = A_ir v_r

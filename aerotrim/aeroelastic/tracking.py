@@ -55,6 +55,19 @@ def pick_branch(eigs, vecs, s_ref, phi_ref, taken=()):
     return best
 
 
+def follow_branches(refs, eigs, vecs):
+    """One step of tracking: each branch ``(s_ref, phi_ref)`` of ``refs``, in order, takes its
+    :func:`pick_branch` root among those not taken by an earlier branch; ``refs`` is updated in
+    place to the roots taken (the reference for the next step). Returns their eigenvalues."""
+    row, taken = [], []
+    for j, (s_ref, phi_ref) in enumerate(refs):
+        i = pick_branch(eigs, vecs, s_ref, phi_ref, taken)
+        taken.append(i)
+        row.append(eigs[i])
+        refs[j] = (eigs[i], vecs[:, i])
+    return row
+
+
 def assign_branches(eigs, vecs, refs, tie=1e-9):
     """Indices of the eigenpairs continuing several branches at once, one root per branch.
 

@@ -64,10 +64,10 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..aeroelastic.result import FlutterResult
-from ..aeroelastic.tracking import check_speeds, damping_g, pick_branch
+from ..aeroelastic.tracking import check_speeds, damping_g, follow_branches, pick_branch
 from ..errors import InputError, TrimError
 from ..trim import TrimResult
-from ..modes import Mode, ModeTable, _name_flight_modes, _scaling
+from ..modes import Mode, ModeTable, _name_flight_modes, _scaling, upper_root
 
 __all__ = ["DOFS", "RIGID_DOFS", "SEED001_CASES", "ConstrainedSystem", "constrained_system",
            "flexible_flutter", "flutter_table", "format_table", "undeformed_state",
@@ -270,11 +270,9 @@ def _named_modes(sys):
     u_all = e2.sum(axis=0)
     rigid, elastic = [], []
     for i in np.argsort(np.abs(lam)):
-        l = complex(lam[i])
-        if l.imag < -1e-12 * max(1.0, abs(l)):
+        l = upper_root(lam[i])
+        if l is None:
             continue
-        if abs(l.imag) <= 1e-12 * max(1.0, abs(l)):
-            l = complex(l.real, 0.0)
         raw = V[:, i]
         v = raw * _scaling(sys.units, l, speed) if abs(l) > 1e-9 else raw.copy()
         k = int(np.argmax(np.abs(v)))
@@ -571,13 +569,7 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
     for t in tables:
         eigs = np.array([m.eigenvalue for m in t])
         vecs = np.column_stack([m.raw for m in t])
-        row, taken = [], []
-        for j, (sr, phr) in enumerate(ref):
-            i = pick_branch(eigs, vecs, sr, phr, taken)
-            taken.append(i)
-            row.append(eigs[i])
-            ref[j] = (eigs[i], vecs[:, i])
-        roots.append(row)
+        roots.append(follow_branches(ref, eigs, vecs))
     roots = np.asarray(roots, complex).reshape(len(V), len(first))
 
     vf = wf = mode = growth = kind = None

@@ -16,7 +16,7 @@ import scipy.linalg as sla
 from scipy.optimize import brentq
 
 from ..aeroelastic.result import FlutterResult
-from ..aeroelastic.tracking import check_speeds, damping_g, pick_branch
+from ..aeroelastic.tracking import check_speeds, damping_g, follow_branches
 from ..errors import InputError, SolveError
 from .flexible_wing import FlexibleWing
 
@@ -166,13 +166,7 @@ def _nonlinear_flutter(wing, root_angle, gravity, speeds, n_modes, density, refi
             ref = [(s[i], vec[:, i]) for i in sel]
             names = _names(wing, eq, [vec[:, i] for i in sel])
             cap = 2.0 * max(abs(s[i].imag) for i in sel)      # ignore stiff (extension) roots
-        row, taken = [], []
-        for j, (sr, phr) in enumerate(ref):
-            i = pick_branch(s, vec, sr, phr, taken)
-            taken.append(i)
-            row.append(s[i])
-            ref[j] = (s[i], vec[:, i])
-        roots.append(row)
+        roots.append(follow_branches(ref, s, vec))
         gmax_list.append(_max_oscillatory_damping(s, cap))
         tips.append(eq.tip_vertical_displacement)
         stiff.append(_static_stiffness_root(wing, eq))
