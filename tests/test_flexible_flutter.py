@@ -109,7 +109,7 @@ def test_patil_flying_wing_flutter_with_rigid_body_constraints_seed_001_table(fl
             key=lambda q: abs(q.eigenvalue.imag - r_pp.flutter_frequency) + abs(q.eigenvalue.real))
     v = dict(zip(sys.state_names, m.raw))
     big = max(abs(v["right_wing_e3_twist_dot"]), abs(v["right_wing_e3_flap_dot"]))
-    assert max(abs(v[s]) for s in ("w", "q", "theta", "altitude")) < 1e-8 * big
+    assert max(abs(v[s]) for s in ("v_up", "q", "theta", "altitude")) < 1e-8 * big
     assert r_free.flutter_speed is None
     assert r_all.flutter_frequency_hz == pytest.approx(r_all.flutter_frequency / (2 * np.pi))
     assert json.loads(r_all.to_json())["constrain"] == list(constraint_set("all"))

@@ -14,11 +14,13 @@ continuation: each trim warm-started from the nearest one already found) and lin
 the chosen rigid-body degrees of freedom are then held at that trim and the eigenvalues of what
 remains are the aeroelastic roots. Every case is therefore trimmed, as in seed 001's table.
 
-Rigid-body degrees of freedom (names of ``constrain``; body axes x forward, y right, z down, at
-the reference point O of the aircraft)::
+Rigid-body degrees of freedom (names of ``constrain``), held at the reference point O of the
+aircraft: translations along the Earth axes (the frame of the free stream, as a wind-tunnel
+support holds them; level trims fly north), rotations about the body axes (x forward, y right,
+z down)::
 
-    surge   u (m/s)   with north      sway  v (m/s)   with east      plunge  w (m/s)  with altitude
-    roll    p (rad/s) with phi        pitch q (rad/s) with theta     yaw     r (rad/s) with psi
+    surge   v_north (m/s) with north   sway  v_east (m/s) with east   plunge v_up (m/s) with altitude
+    roll    p (rad/s)     with phi     pitch q (rad/s)    with theta  yaw    r (rad/s)  with psi
 
 ``constrain`` lists the degrees of freedom *held*; ``()`` is free flight and ``"all"`` holds all six
 (the aircraft clamped at its trimmed state, the wind-tunnel model of seed 001). Seed 001's four
@@ -35,10 +37,18 @@ and of its kinematic partner (their perturbations are zero) and the rows of thei
 body force or moment equation is carried by the reaction of the support, the kinematic equation
 is void); the elastic rows keep their coupling with every free state, in particular the
 generalised-mass coupling of strain and body accelerations. Nothing held gives the roots of
-:func:`aerotrim.linearize`. The translations are held in body axes (as the body velocities of
-seed 001's formulation); the partner of a body translation is the Earth coordinate it moves in
-level flight (``north``, ``east``, ``altitude``): a held plunge with a free surge at a trim pitch
-angle ``theta0`` neglects only the density change of the climb ``u sin(theta0)`` (``d rho / dh``).
+:func:`aerotrim.linearize`. When a translation is held, the body velocities ``(u, v, w)`` are first
+changed to the Earth velocities of O, ``(v_north, v_east, v_up)`` (the exact right-hand sides of
+the position kinematics: the trim's rotation plus the attitude terms), and the three translational
+force equations to their components along the Earth axes, so that a held translation removes one
+Earth velocity, its position, and the force equation along it. (Holding body-axis velocities with
+the pitch free would hold the angle of attack too: the air would turn with the aircraft.)
+
+The constraint acts at O (the Helios and flying-wing problems: the wing centre on the spar), not
+at the centre of mass, which the bent wings lift far above O in trim. A free pitch with the
+horizontal translation of O held is a pivot at O: its roots are those of a pivoted aircraft, not of
+free flight. Measured for the flying wing at 25 m/s: seed 001's "+ pitch and plunge" case has a real
+unstable root, +1.30 1/s (+0.12 1/s stiffened x 1e4), which free flight does not have.
 
 Modes are named as :func:`aerotrim.aircraft.flexible.aircraft_modes` does: a mode is *elastic* when
 the kinetic energy of its strain rates exceeds that of its body velocities, named after its
@@ -73,8 +83,9 @@ __all__ = ["DOFS", "RIGID_DOFS", "SEED001_CASES", "ConstrainedSystem", "constrai
            "flexible_flutter", "flutter_table", "format_table", "undeformed_state",
            "FlightFlutterResult", "ONSET"]
 
-#: rigid-body degree of freedom -> (velocity state, kinematic partner state after the Euler change)
-DOFS = {"surge": ("u", "north"), "sway": ("v", "east"), "plunge": ("w", "altitude"),
+#: rigid-body degree of freedom -> (velocity state, kinematic partner state after the Euler change
+#: and, for translations, the change to Earth velocities)
+DOFS = {"surge": ("v_north", "north"), "sway": ("v_east", "east"), "plunge": ("v_up", "altitude"),
         "roll": ("p", "phi"), "pitch": ("q", "theta"), "yaw": ("r", "psi")}
 RIGID_DOFS = tuple(DOFS)
 #: seed 001's table: (case, held degrees of freedom)
@@ -83,6 +94,8 @@ SEED001_CASES = (("fully constrained", RIGID_DOFS),
                  ("+ pitch and plunge", ("surge", "sway", "roll", "yaw")),
                  ("free flight", ()))
 _BODY = ("u", "v", "w", "p", "q", "r")
+_TRANSLATIONS = ("surge", "sway", "plunge")
+_BODY_TO_EARTH = {"u": "v_north", "v": "v_east", "w": "v_up"}
 _ELASTIC_NAMES = {"ext": "wing extension", "twist": "wing torsion", "flap": "wing bending",
                   "chord": "wing chordwise bending"}
 #: quaternion names in the model's mode groups -> the Euler names that replace them
@@ -142,6 +155,9 @@ class ConstrainedSystem:
     op: object
     groups: dict
     aircraft: object = None
+    #: (3, n) map from the remaining states to the body velocities (du, dv, dw) when translations
+    #: are held in Earth axes (their velocity states are then v_north, v_east, v_up); else None
+    body_velocity: np.ndarray = None
 
     @property
     def eigenvalues(self):
@@ -230,15 +246,57 @@ def constrained_system(aircraft, op, constrain=()):
             names_r[i] = s
         groups = {k: tuple(dict.fromkeys(e for s in v for e in _QUAT_TO_EULER.get(s, (s,))))
                   for k, v in groups.items()}
+    body_map = None
+    if any(d in held for d in _TRANSLATIONS):
+        E, F, body_map = _earth_velocities(E, F, names_r)
+        groups = {k: tuple(_BODY_TO_EARTH.get(s, s) for s in v) for k, v in groups.items()}
     removed = [s for d in held for s in DOFS[d]]
     idx = [i for i, s in enumerate(names_r) if s not in removed]
     E, F = E[np.ix_(idx, idx)], F[np.ix_(idx, idx)]
+    if body_map is not None:
+        body_map = body_map[:, idx]
     # row equilibration (the model's rows carry 1/EA, 1/m scalings): no effect on the roots
     d = 1.0 / np.maximum(np.maximum(np.abs(E).max(axis=1), np.abs(F).max(axis=1)), 1e-300)
     A = -sla.lu_solve(sla.lu_factor(d[:, None] * E), d[:, None] * F)
     state_names = [names_r[i] for i in idx]
     units = [aircraft.signal(s).unit if s in names else "rad" for s in state_names]
-    return ConstrainedSystem(A, state_names, units, held, removed, M, op, groups, aircraft)
+    return ConstrainedSystem(A, state_names, units, held, removed, M, op, groups, aircraft,
+                             body_map)
+
+
+def _earth_velocities(E, F, names):
+    """Change the body velocities ``(u, v, w)`` of the pencil ``E dx' + F dx = 0`` to the Earth
+    velocities ``(v_north, v_east, v_up)`` of O, and the three translational body equations to
+    their components along the Earth axes (north, east, up), in place of the names in ``names``.
+
+    The Earth velocities are the right-hand sides of the kinematic rows of ``north, east,
+    altitude`` (``dV = T_b dv_B + T_o dx_o``: the trim's rotation and the attitude terms), so
+    ``dv_B = T_b^-1 (dV - T_o dx_o)`` (columns) and the force rows are combined by ``T_b`` (the
+    translational rows share one scale, ``1/m``). Holding a translation then removes an Earth
+    velocity and the force equation along it, whose reaction the support carries. Returns
+    ``(E, F, body_map)`` with ``body_map`` (3, n) giving ``(du, dv, dw)`` of a state vector."""
+    n = len(names)
+    iu = [names.index(s) for s in ("u", "v", "w")]
+    ik = [names.index(s) for s in ("north", "east", "altitude")]
+    Tv = np.empty((3, n))
+    for j, (r, c) in enumerate(zip(ik, ik)):
+        others = np.delete(E[r], c)
+        if E[r, c] == 0.0 or np.abs(others).max() > 1e-12 * abs(E[r, c]):
+            raise InputError("aircraft", names[c], "a kinematic row x' = f(x) for the Earth "
+                             "position (to hold a translation in Earth axes)")
+        Tv[j] = -F[r] / E[r, c]
+    Tb = Tv[:, iu]
+    Tb_inv = np.linalg.inv(Tb)
+    To = Tv.copy()
+    To[:, iu] = 0.0
+    S = np.eye(n)
+    S[iu, :] = -Tb_inv @ To
+    S[np.ix_(iu, iu)] = Tb_inv
+    L = np.eye(n)
+    L[np.ix_(iu, iu)] = Tb
+    for i, s in zip(iu, ("v_north", "v_east", "v_up")):
+        names[i] = s
+    return L @ E @ S, L @ F @ S, S[iu, :]
 
 
 def _named_modes(sys):
@@ -251,8 +309,7 @@ def _named_modes(sys):
     pos = {s: i for i, s in enumerate(names)}
     i_rate = [pos[s + "_dot"] for s in ac.strain_names]
     i_eps = [pos[s] for s in ac.strain_names]
-    jb = [j for j, s in enumerate(_BODY) if s in pos]
-    i_body = [pos[_BODY[j]] for j in jb]
+    jb = [j for j, s in enumerate(_BODY) if s in pos or (j < 3 and sys.body_velocity is not None)]
     K = np.diag(ac.structure.stiffness)
     kinds = np.array([nm.rsplit("_", 1)[1] for nm in ac.strain_names])
     M = sys.mass
@@ -260,7 +317,9 @@ def _named_modes(sys):
     Mf = M[np.ix_(i_m, i_m)]
     # kinetic energies of the strain rates alone, the body velocities alone, the whole motion;
     # strain energy in total and by kind (columns: modes)
-    Ve, Vb, Vx = V[i_rate], V[i_body], V[i_eps]
+    Ve, Vx = V[i_rate], V[i_eps]
+    Vb = np.vstack([sys.body_velocity[j] @ V if j < 3 and sys.body_velocity is not None
+                    else V[pos[_BODY[j]]] for j in jb]) if jb else np.zeros((0, V.shape[1]))
     quad = lambda X, Q: np.real(np.einsum("im,ij,jm->m", X.conj(), Q, X))
     t_el = quad(Ve, M[:n, :n])
     t_rb = quad(Vb, M[n:, n:][np.ix_(jb, jb)]) if jb else np.zeros(len(lam))
@@ -487,8 +546,9 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
     ----------
     aircraft : FlexibleAircraft
     constrain : "all", str or iterable of str
-        Held degrees of freedom among ``surge, sway, plunge, roll, pitch, yaw`` (body axes; see
-        the module docstring); ``()`` free flight (default), ``"all"`` clamped at the trim.
+        Held degrees of freedom among ``surge, sway, plunge, roll, pitch, yaw`` (at O:
+        translations along the Earth axes, rotations about the body axes; see the module
+        docstring); ``()`` free flight (default), ``"all"`` clamped at the trim.
     speeds : (start, stop, count) or array
         True airspeeds of the sweep (m/s), ascending.
     altitude : float, optional
