@@ -25,3 +25,18 @@ def navion():
 def navion_trim(navion):
     import aerotrim as at
     return at.trim(navion, at.LevelFlight(speed=53.64, altitude=0.0))
+
+
+@pytest.fixture
+def load_edited(tmp_path):
+    """``load_edited(problem, old, new)``: ``at.load`` of a built-in problem file with its first
+    ``old`` replaced by ``new`` (written to the test's folder); ``old`` must be in the file."""
+    import aerotrim as at
+
+    def load(problem, old, new):
+        text = open(at.problems.problem_path(problem)).read()
+        assert old in text, f"{old!r} not in {problem}"
+        path = tmp_path / "edited.toml"
+        path.write_text(text.replace(old, new, 1))
+        return at.load(str(path))
+    return load

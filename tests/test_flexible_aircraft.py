@@ -44,12 +44,9 @@ def test_helios_model_numbers(helios):
     assert ac.structure.members[2].dihedral == pytest.approx(np.radians(10.0))
 
 
-def test_problem_file_is_strict(tmp_path):
-    text = open(at.problems.problem_path("helios")).read()
-    bad = tmp_path / "bad.toml"
-    bad.write_text(text.replace("thrust_max = 100.0", "thrust_maximum = 100.0", 1))
+def test_problem_file_is_strict(load_edited):
     with pytest.raises(InputError, match="thrust_max"):
-        at.load(str(bad))
+        load_edited("helios", "thrust_max = 100.0", "thrust_maximum = 100.0")
 
 
 def test_trim_against_payload_flexible_and_rigid(helios):

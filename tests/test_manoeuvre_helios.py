@@ -76,12 +76,9 @@ def test_helios_climb_goes_through_the_generic_sx_stage(climb):
     assert tip < _tip_bound(ocp).upper - 0.05
 
 
-def test_helios_model_options_are_checked_by_the_model_schema(tmp_path):
-    text = open(at.problems.problem_path("manoeuvres/helios_climb")).read()
-    bad = tmp_path / "bad.toml"
-    bad.write_text(text.replace("elements = 1", "elementz = 1", 1))
+def test_helios_model_options_are_checked_by_the_model_schema(load_edited):
     with pytest.raises(InputError, match="elementz"):
-        at.load(str(bad))
+        load_edited("manoeuvres/helios_climb", "elements = 1", "elementz = 1")
 
 
 def test_thrust_bends_the_wing_so_the_tip_bound_limits_the_steady_climb(climb):
