@@ -82,3 +82,14 @@ def test_navion_turn_reversal_ends_in_a_coordinated_left_turn_at_200_m(tmp_path)
         assert sol.value(name) == pytest.approx(end.outputs[name], abs=1e-6), name
     for name in ("p", "q", "r", "u", "v", "w", "theta"):
         assert sol.value(name) == pytest.approx(end.states[name], abs=1e-5), name
+
+
+def test_the_start_trim_uses_the_specs_parameters(load_edited):
+    """A spec's [parameters] apply to its [start] trim as to the manoeuvre: a heavier Navion
+    (1500 kg instead of 12224 N / g = 1246.5 kg) starts from the trim of that mass (a larger
+    angle of attack at the same speed), not from the default aircraft's."""
+    light = at.load("manoeuvres/navion_pullup")
+    heavy = load_edited("manoeuvres/navion_pullup", "[start]", "[parameters]\nmass = 1500.0\n\n[start]")
+    k = heavy.model.parameter_names.index("mass")
+    assert heavy.start_condition.p[k] == pytest.approx(1500.0)
+    assert heavy.start_condition.outputs["alpha"] > light.start_condition.outputs["alpha"] + 0.005

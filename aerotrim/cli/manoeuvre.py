@@ -79,13 +79,7 @@ def cmd_manoeuvre(args):
 def _load(ov):
     """The manoeuvre of the spec with the ``--set`` fields; a bare model-parameter name is refused
     (a manoeuvre's parameters are its [parameters] table: ``--set parameters.NAME=VALUE``)."""
-    set_params = [k for k in ov.applied if k.startswith("parameters.")]
-    start = ov.data.get("start") if isinstance(ov.data.get("start"), dict) else {}
-    if set_params and "condition" in start:
-        from aerotrim.errors import warn_input
-        warn_input(f"--set {', '.join(set_params)}: the spec's [start] trim is computed at the "
-                   "model's default parameters; the new values apply to the manoeuvre that follows")
-    ocp = ov.load()
+    ocp = ov.load()          # the [start] trim and the manoeuvre both use the [parameters] values
     ov.parameters(ocp.model, honoured=(),
                   reason="the same as --set parameters.NAME=VALUE: a manoeuvre's model parameters "
                          "are its spec's [parameters] table")

@@ -152,8 +152,9 @@ def from_problem(data):
     if final_time != "free":
         final_time = number(data, "final_time", "manoeuvre", positive=True)
     bounds = data.get("time_bounds", [1e-3, 1e4])
+    params = section(data, "parameters", required=False)
     ocp = Manoeuvre(model, final_time=final_time, time_bounds=_pair(bounds, "time_bounds"),
-                    parameters=section(data, "parameters", required=False))
+                    parameters=params)
     ocp.name = data["name"]
     ocp.description = data.get("description", "")
     if "time_guess" in data:
@@ -161,7 +162,9 @@ def from_problem(data):
 
     start = section(data, "start")
     if "condition" in start:
-        op = trim(model, condition_from_table(start, _where(data, "start")))
+        # the start trim at the manoeuvre's own parameter values (as the OCP is solved)
+        op = trim(model, condition_from_table(start, _where(data, "start")),
+                  parameters=dict(params) if params else None)
         ocp.start(op, exclude=_names(start.get("free", []), "[start].free"))
         ocp.start_condition = op
     ocp.start(dict(section(start, "values", required=False)))
