@@ -143,6 +143,24 @@ def test_bad_simulation_inputs_are_named():
         at.simulate(m, {"x": 0.1}, 1.0, controls={"G": 1.0})
     with pytest.raises(at.InputError, match="wind points"):
         at.simulate(m, {"x": 0.1}, 1.0, disturbances=at.wind.OneMinusCosine(1.0, 1.0))
+    with pytest.raises(at.InputError, match="max_order"):
+        at.simulate(m, {"x": 0.1}, 1.0, max_order=7)
+
+
+def test_bdf_order_drops_to_2_only_for_fast_lightly_damped_modes():
+    """``max_order="auto"``: BDF orders 3-5 are unstable near the imaginary axis, so a mode faster
+    than the step bound and damped less than zeta = 0.7 limits CVODES to order 2; a slow or a
+    well-damped system keeps order 5. An explicit order is kept, and the stiff undamped oscillator
+    still follows its cosine at order 2."""
+    from aerotrim.simulate import _bdf_order
+    for k, order in ((4.0, 5), (2e8, 2)):          # omega = 1.4 and 1e4 rad/s, undamped
+        m = _mass_spring(k=k)
+        x0, u0, p = m.state_vector({"x": 0.1}), m.control_vector(), m.parameter_values
+        assert _bdf_order(m, x0, u0, p, 0.01, "auto") == order
+        assert _bdf_order(m, x0, u0, p, 0.01, 3) == 3
+    m = _mass_spring(k=2e8)
+    r = at.simulate(m, {"x": 1e-3}, 2e-3, points=41, tolerance=1e-10)
+    assert np.max(np.abs(r["x"] - 1e-3 * np.cos(1e4 * r.t))) < 1e-3 * 1e-3
 
 
 def test_small_gust_response_equals_the_linear_model_with_its_disturbance_matrix():
