@@ -42,7 +42,7 @@ from scipy.linalg import eigh
 from ..aero.gaf import GAF
 from ..aero.strip import strip_aero
 from ..errors import InputError
-from ..structures.beam_fe import assemble
+from ..structures.beam_fe import add_point_masses, assemble
 from ..structures.modal import ModalModel
 
 __all__ = ["DesignModel", "ZoneMatrices", "zone_matrices", "basis_gaf", "DEFAULT_K"]
@@ -121,17 +121,8 @@ def zone_matrices(wing, n_zones, mass_fraction=0.5, inertia_fraction=0.3):
     mf = m0 * (1 - mass_fraction)
     If = I0 * (1 - inertia_fraction)
     M_fixed, _ = assemble(mesh, mf, If, S0 / mf, 1.0, 1.0, None if EIc is None else 1.0)
-    d = mesh.dofs_per_node
-    for y, mass, offset, inertia in wing.point_masses:
-        j = int(np.argmin(abs(nodes - y)))
-        w, t = d * j, d * j + 2
-        M_fixed[w, w] += mass
-        M_fixed[w, t] += mass * offset
-        M_fixed[t, w] += mass * offset
-        M_fixed[t, t] += inertia
-        if mesh.chordwise:
-            M_fixed[d * j + 3, d * j + 3] += mass
-    free = np.arange(d, mesh.n_dof)
+    add_point_masses(M_fixed, mesh, wing.point_masses)
+    free = np.arange(mesh.dofs_per_node, mesh.n_dof)
     ix = np.ix_(free, free)
     Mz, Kz, lengths = [], [], []
     for i, z in enumerate(zones):

@@ -121,3 +121,23 @@ def assemble(mesh, m, I_ea, d, EI, GJ, EI_chord=None):
             Mg[np.ix_(v_idx, v_idx)] += wt * mm * np.outer(N, N)
             Kg[np.ix_(v_idx, v_idx)] += wt * EIc(y) * np.outer(d2N, d2N)
     return Mg, Kg
+
+
+def add_point_masses(M, mesh, point_masses):
+    """Add point masses to the global mass matrix ``M`` (in place) at their nearest nodes.
+
+    ``point_masses``: ``(y, mass, offset, inertia)`` each, with ``y`` (m) the span station,
+    ``mass`` (kg), ``offset`` (m) of the mass aft of the elastic axis (static unbalance
+    ``mass * offset`` couples plunge and twist) and ``inertia`` (kg m^2) about the elastic axis;
+    a chordwise mesh gets the mass in its in-plane DOF too."""
+    d = mesh.dofs_per_node
+    for y, mass, offset, inertia in point_masses:
+        j = int(np.argmin(abs(mesh.nodes - y)))
+        w, t = d * j, d * j + 2
+        M[w, w] += mass
+        M[w, t] += mass * offset
+        M[t, w] += mass * offset
+        M[t, t] += inertia
+        if mesh.chordwise:
+            M[d * j + 3, d * j + 3] += mass
+    return M

@@ -47,7 +47,7 @@ from ..aero.strip import StripSet, prandtl_glauert, strip_aero, tip_loss
 from ..errors import InputError
 from ..problems import number
 from ._speeds import speed_range
-from .beam_fe import BeamMesh, assemble
+from .beam_fe import BeamMesh, add_point_masses, assemble
 from .modal import ModalModel
 
 __all__ = ["ClampedWing", "from_problem"]
@@ -173,17 +173,8 @@ class ClampedWing:
         mesh = self.mesh
         M, K = assemble(mesh, self.mass_per_length, self.inertia_per_length, self.cg_offset,
                         self.EI, self.GJ, self.EI_chord)
-        d = mesh.dofs_per_node
-        for y, mass, offset, inertia in self.point_masses:
-            j = int(np.argmin(abs(mesh.nodes - y)))
-            w, t = d * j, d * j + 2
-            M[w, w] += mass
-            M[w, t] += mass * offset
-            M[t, w] += mass * offset
-            M[t, t] += inertia
-            if mesh.chordwise:
-                M[d * j + 3, d * j + 3] += mass
-        free = np.arange(d, mesh.n_dof)
+        add_point_masses(M, mesh, self.point_masses)
+        free = np.arange(mesh.dofs_per_node, mesh.n_dof)
         return M[np.ix_(free, free)], K[np.ix_(free, free)], free
 
     @cached_property
