@@ -8,7 +8,9 @@ model (seed 004 state space: 6 modes, 4 minimum-state lags, third-order flap act
 unstable pair, which balanced truncation must keep exactly.
 """
 
+import importlib.util
 import json
+from pathlib import Path
 
 import control
 import numpy as np
@@ -20,20 +22,18 @@ from aerotrim.cli import main
 from aerotrim.errors import InputError
 from aerotrim.lti import export, reduce as red
 
-FLAP = {"start": 4.0, "end": 6.0, "hinge": 0.75}
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def goland_ase():
-    from aerotrim.aero.strip import gaf as strip_gaf
-    from aerotrim.ase.flutter import default_k
-    wing = at.load("goland_wing", flap=FLAP)
-    gaf = strip_gaf(wing, default_k(wing.modal, wing.semichord, 100.0), control=True)
-    fit = at.rfa.minimum_state(gaf, lags=4, weighting="physical", structure=wing.modal,
-                               speed=100.0, density=wing.density, optimise_roots=True)
-    tip = at.ase.Sensor.at("tip", wing, wing.semi_span)
-    model = at.ase.ASEModel(wing, fit, actuators=[at.ase.Actuator.from_poles("flap", 100.0)],
-                            sensors=[tip])
+    # the ASE model of examples/goland_flutter_suppression.py (flap 4-6 m, 4 optimised MS lags,
+    # flap actuator, tip sensor): one construction for the example and these tests
+    spec = importlib.util.spec_from_file_location(
+        "goland_flutter_suppression", ROOT / "examples" / "goland_flutter_suppression.py")
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    wing, model = example.build()
     sys = model.statespace(180.0, wing.density)[["tip"], ["flap_cmd"]]
     return wing, model, sys
 
