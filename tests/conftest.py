@@ -28,15 +28,22 @@ def navion_trim(navion):
 
 
 @pytest.fixture
-def load_edited(tmp_path):
-    """``load_edited(problem, old, new)``: ``at.load`` of a built-in problem file with its first
-    ``old`` replaced by ``new`` (written to the test's folder); ``old`` must be in the file."""
+def edited_problem(tmp_path):
+    """``edited_problem(problem, old, new)``: the path of a copy of a built-in problem file with its
+    first ``old`` replaced by ``new`` (in the test's folder); ``old`` must be in the file."""
     import aerotrim as at
 
-    def load(problem, old, new):
+    def edit(problem, old, new):
         text = open(at.problems.problem_path(problem)).read()
         assert old in text, f"{old!r} not in {problem}"
         path = tmp_path / "edited.toml"
         path.write_text(text.replace(old, new, 1))
-        return at.load(str(path))
-    return load
+        return path
+    return edit
+
+
+@pytest.fixture
+def load_edited(edited_problem):
+    """``load_edited(problem, old, new)``: ``at.load`` of :func:`edited_problem`'s file."""
+    import aerotrim as at
+    return lambda problem, old, new: at.load(str(edited_problem(problem, old, new)))

@@ -110,6 +110,7 @@ def test_set_rebuilds_a_wing_for_flutter_and_passes_tip_loads_to_static(capsys):
     (["optimise", "designs/goland_min_mass", "--set", "n_modes=4"], ["no --set"]),
     (["manoeuvre", "manoeuvres/navion_pullup", "--set", "mass=1300"], ["parameters.NAME"]),
     (["analyse", "navion", "--payloads", "0,100"], ["flexible_aircraft"]),
+    (["analyse", "navion", "--max-frequency", "50"], ["--max-frequency", "flexible_aircraft"]),
 ])
 def test_set_a_command_cannot_honour_is_refused_saying_why(capsys, argv, words):
     rc, _, err = run(capsys, *argv)
@@ -156,3 +157,17 @@ def _forget_kept_models():
     yield
     from aerotrim.cli import overrides
     overrides._KEPT.clear()
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("[model_options]", "[model_option]", ["[model_option]", "did you mean '[model_options]'"]),
+    ("elements = 1", "elementz = 1", ["elementz", "did you mean 'elements'"]),
+])
+def test_a_misspelt_model_options_table_or_key_of_a_manoeuvre_is_refused(capsys, edited_problem,
+                                                                          old, new, words):
+    """The manoeuvre spec's [model_options] table (load options of its model) and its keys are
+    checked: a misspelling is a one-line error with exit 2, before anything is built."""
+    rc, _, err = run(capsys, "manoeuvre", str(edited_problem("manoeuvres/helios_climb", old, new)))
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    for w in words:
+        assert w in err, err
