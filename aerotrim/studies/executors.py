@@ -17,9 +17,10 @@ hands the finished rows to ``on_rows`` (a list: the rows that arrived together) 
   worker three times is recorded as failed.
 - :class:`Dask`: ``distributed.Client`` on a scheduler address (``tcp://host:8786``) or on a
   ``LocalCluster`` started here; each finished case's row comes to the client as a worker event
-  (``log_event`` on a topic of the run; rows of cases finishing within 50 ms of the last event go
-  together, see :class:`DaskRows`) and is committed at once (the batch's result carries the rows
-  again; duplicates are dropped), and Dask reschedules the tasks of a lost worker by itself.
+  (``log_event`` on a topic of the run; as in the pool, rows of cases finishing within 50 ms of
+  the last one sent come with the batch's result instead, see :func:`_send_now`) and is committed
+  at once (the batch's result carries the rows again; duplicates are dropped), and Dask
+  reschedules the tasks of a lost worker by itself.
 
 A case's computation depends only on the study and its batch, never on the executor, so the
 three give the same numbers.
@@ -89,20 +90,30 @@ def _noop():
 ROW_INTERVAL = 0.05
 
 
+def _send_now():
+    """On a worker (pool or Dask): whether a finished case's row goes to the parent now, i.e. no
+    row went from this process in the last :data:`ROW_INTERVAL` s. The others are not sent on
+    their own: the batch's result, which carries every row, brings them (cases of a few ms each
+    would otherwise cost the parent two receptions per case, and on Dask a trip through the
+    scheduler each); a case longer than the interval is still written as it finishes, and a
+    killed worker's unsent rows are computed again when its batch reruns."""
+    now = time.monotonic()
+    if now - _ROWS.get("last", -float("inf")) < ROW_INTERVAL:
+        return False
+    _ROWS["last"] = now
+    return True
+
+
 def _pool_batch(spec_json, batch, functions, token=None):
     """A pool task: :func:`run_batch`, each row also sent to the parent as its case finishes,
     tagged ``(token, row)`` with the run's token (a pool kept open for another run must not take a
-    late row of an earlier one). Rows of cases that finish within :data:`ROW_INTERVAL` of the last
-    one sent are not sent separately: the batch's result, which carries every row, brings them
-    (cases of a few ms each would otherwise cost the parent two receptions per case); a killed
-    worker's unsent rows are computed again when its batch resumes."""
+    late row of an earlier one); rows within :data:`ROW_INTERVAL` of the last one sent come with
+    the result (:func:`_send_now`)."""
     q = _ROWS["queue"]
 
     def emit(row):
-        now = time.monotonic()
-        if now - _ROWS.get("last", -float("inf")) >= ROW_INTERVAL:
+        if _send_now():
             q.put((token, row))
-            _ROWS["last"] = now
     return run_batch(spec_json, batch, None if q is None else emit, functions)
 
 
@@ -331,6 +342,7 @@ class Dask:
         spec = self.client.scatter(spec_json, broadcast=True, hash=False)
         shipped = self.client.scatter(functions, broadcast=True, hash=False) if functions else None
         # each finished case is also sent as a worker event on a topic of this run
+        import functools
         import queue as queue_module
         import uuid
         topic = f"aerotrim-sweep-{uuid.uuid4().hex}"
@@ -338,7 +350,7 @@ class Dask:
         emit = None
         try:
             self.client.subscribe_topic(topic, lambda event: self._events.put(event[1]))
-            emit = DaskRows(topic)
+            emit = functools.partial(_dask_emit, topic)
         except Exception:  # noqa: BLE001 - an old scheduler without topics: rows per batch
             topic = None
         for b in batches:
@@ -358,7 +370,7 @@ class Dask:
         q = getattr(self, "_events", None)
         rows = []
         while q is not None and not q.empty():
-            rows.extend(q.get())
+            rows.append(q.get())
         if rows:
             on_rows(rows)
 
@@ -410,34 +422,12 @@ class Dask:
             self.cluster = None
 
 
-class DaskRows:
-    """On a Dask worker: send each finished case's row to the client as a worker event on
-    ``topic``, at once unless a row went less than ``interval`` seconds ago; rows held back go
-    with the next send, or with the batch's result (which carries every row of the batch).
-
-    Every event passes through the scheduler (for a LocalCluster: this process, beside the
-    workers on the same cores), so cases of a few ms each are sent in bursts instead of one event
-    each; a case that takes longer than ``interval`` is still written as it finishes. A worker
-    killed while holding rows loses only those cases' results; Dask reruns its task, so the study
-    still ends with every case stored."""
-
-    def __init__(self, topic, interval=0.05):
-        self.topic, self.interval = topic, float(interval)
-        self.held, self.last = [], -float("inf")
-
-    def __getstate__(self):
-        return {"topic": self.topic, "interval": self.interval}
-
-    def __setstate__(self, state):
-        self.__init__(state["topic"], state["interval"])
-
-    def __call__(self, row):
-        self.held.append(row)
-        now = time.monotonic()
-        if now - self.last >= self.interval:
-            from distributed import get_worker
-            get_worker().log_event(self.topic, self.held)
-            self.held, self.last = [], now
+def _dask_emit(topic, row):
+    """On a Dask worker: send a finished case's row to the client (a worker event), unless one
+    went less than :data:`ROW_INTERVAL` ago (:func:`_send_now`)."""
+    if _send_now():
+        from distributed import get_worker
+        get_worker().log_event(topic, row)
 
 
 def _ignore_sigint():
