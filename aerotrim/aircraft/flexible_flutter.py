@@ -279,12 +279,12 @@ def _earth_velocities(E, F, names):
     iu = [names.index(s) for s in ("u", "v", "w")]
     ik = [names.index(s) for s in ("north", "east", "altitude")]
     Tv = np.empty((3, n))
-    for j, (r, c) in enumerate(zip(ik, ik)):
-        others = np.delete(E[r], c)
-        if E[r, c] == 0.0 or np.abs(others).max() > 1e-12 * abs(E[r, c]):
-            raise InputError("aircraft", names[c], "a kinematic row x' = f(x) for the Earth "
+    for j, i in enumerate(ik):           # row i is the kinematic equation of state i
+        others = np.delete(E[i], i)
+        if E[i, i] == 0.0 or np.abs(others).max() > 1e-12 * abs(E[i, i]):
+            raise InputError("aircraft", names[i], "a kinematic row x' = f(x) for the Earth "
                              "position (to hold a translation in Earth axes)")
-        Tv[j] = -F[r] / E[r, c]
+        Tv[j] = -F[i] / E[i, i]
     Tb = Tv[:, iu]
     Tb_inv = np.linalg.inv(Tb)
     To = Tv.copy()
