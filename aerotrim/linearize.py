@@ -156,11 +156,16 @@ class Linearization(Record):
 
     @property
     def modes(self):
-        """:class:`aerotrim.modes.ModeTable` of the full linear model, flight modes named."""
+        """:class:`aerotrim.modes.ModeTable` of the full linear model: flight modes named (phugoid,
+        short period, dutch roll, ...), and renamed by the model where it knows better (a model's
+        ``name_modes(lin, modes)``: a flexible aircraft names its elastic modes by their dominant
+        strain, "wing bending 1", ...)."""
         if self._modes is None:
             speed = self.op.outputs.get("airspeed") if hasattr(self.op, "outputs") else None
-            self._modes = modal_analysis(self.A, self.state_names, self.units,
-                                         self.model.mode_groups, speed)
+            modes = modal_analysis(self.A, self.state_names, self.units,
+                                   self.model.mode_groups, speed)
+            rename = getattr(self.model, "name_modes", None)
+            self._modes = rename(self, modes) if rename is not None else modes
         return self._modes
 
     def subset(self, name):

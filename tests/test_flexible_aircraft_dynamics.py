@@ -28,6 +28,9 @@ def test_modes_are_named_rigid_and_elastic(helios, trims):
     assert lin.A.shape == (helios.nx - 1, helios.nx - 1)          # quaternion norm eliminated
     modes = aircraft_modes(helios, lin)
     names = modes.names()
+    # the linearisation's own table is the same (the model names its modes: lin.modes, as for
+    # any model, with no aircraft-specific branch in at.linearize)
+    assert lin.modes.names() == names
     for name in ("phugoid", "wing bending 1", "wing torsion 1", "wing chordwise bending 1"):
         assert name in names
     elastic = [m for m in modes if m.name.startswith("wing")]

@@ -603,6 +603,12 @@ class FlexibleAircraft(Model):
                                                   ["x", "u", "p"], ["xdot"])
         return self._cache["dynamics"]
 
+    def name_modes(self, lin, modes):
+        """The modes of the linearisation ``lin`` of this aircraft with their names (called by
+        ``lin.modes``): rigid-body modes by the flight-mode names, elastic modes by their
+        dominant strain ("wing bending 1", "wing torsion 1", ...); see :func:`aircraft_modes`."""
+        return _named_modes(self, lin, modes)
+
     def deformed_shape(self, x):
         """Node positions (m, body axes) of every member at the state vector ``x``:
         dict member -> (n_el + 1, 3) array."""
@@ -685,7 +691,16 @@ def _mass_function(aircraft):
 
 
 def aircraft_modes(aircraft, lin):
-    """Modes of a linearised :class:`FlexibleAircraft`, named.
+    """Modes of a linearised :class:`FlexibleAircraft`, named (for a linearisation of this
+    aircraft the same table as ``lin.modes``, which calls :meth:`FlexibleAircraft.name_modes`).
+    """
+    if lin.model is aircraft:
+        return lin.modes
+    return _named_modes(aircraft, lin, lin.modes)
+
+
+def _named_modes(aircraft, lin, base):
+    """The modes ``base`` of the linearisation ``lin`` of ``aircraft``, named.
 
     A mode is *elastic* when the kinetic energy of its strain rates exceeds that of its body
     velocities (``eps'^H M_ee eps'`` vs ``beta^H M_bb beta``, ``M`` the generalised mass at the
@@ -694,10 +709,9 @@ def aircraft_modes(aircraft, lin):
     by strain energy (``"wing bending 1"``, ``"wing torsion 1"``, ``"wing chordwise bending 1"``,
     numbered by frequency).
 
-    Returns an :class:`aerotrim.modes.ModeTable` (the modes of ``lin.modes``, renamed).
+    Returns an :class:`aerotrim.modes.ModeTable` (the modes of ``base``, renamed).
     """
     from ..modes import ModeTable, _name_flight_modes
-    base = lin.modes
     names = list(lin.state_names)
     units = lin.units
     speed = lin.op.outputs.get("airspeed", 1.0)

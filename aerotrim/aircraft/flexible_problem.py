@@ -10,6 +10,8 @@ Lengths m, masses kg, angles rad (or ``*_deg``), forces N::
     payload = 0.0                      # default of the payload parameter (kg)
     elements = 4                       # optional: elements of every member
     inflow_states = 0                  # optional: Peters states of every lifting member
+    damping_ratio = 0.01               # optional: structural damping C = damping_ratio * K of
+                                       # every member (s), instead of the members' own
     tip_member = "right_outer"
     [trim]   speed = 12.192, altitude = 0.0
     [body]   mass, cg = [x, y, z], inertia = [Ixx, Iyy, Izz] or 3x3   (a rigid centre body at O)
@@ -50,6 +52,7 @@ _MEMBER = dict({k: NUMBER for k in ("length", "EA", "GJ", "EI_flap", "EI_chord",
 #: the whole schema of the kind (merged with kind, name, description by aerotrim.io.schemas)
 PROBLEM_SCHEMA = {
     "attitude": STRING, "payload": NUMBER, "elements": INTEGER, "inflow_states": INTEGER,
+    "damping_ratio": NUMBER,
     "quadrature": INTEGER, "tip_member": STRING, "gravity": NUMBER,
     "trim": {"speed": NUMBER, "altitude": NUMBER},
     "body": {"mass": NUMBER, "cg": ARRAY, "inertia": ARRAY},
@@ -88,7 +91,7 @@ def _aerofoil(a, where, inflow=None):
                     speed_of_sound=number(a, "speed_of_sound", where, default=np.inf, positive=True))
 
 
-def _member(t, i, elements, inflow):
+def _member(t, i, elements, inflow, damping=None):
     if "name" not in t:
         raise InputError(f"member[{i}].name", None, "a member name")
     where = f"member {t['name']}"
@@ -99,8 +102,10 @@ def _member(t, i, elements, inflow):
                     + [number(t, k, where, positive=True) for k in ("GJ", "EI_flap", "EI_chord")])
     inertia = (number(t, "inertia_chord", where, default=0.0, nonnegative=True),
                number(t, "inertia_flap", where, default=0.0, nonnegative=True), 0.0)
+    if damping is None:
+        damping = number(t, "damping_ratio", where, default=0.0, nonnegative=True)
     sec = Section(K, number(t, "mass", where, nonnegative=True), tuple(t.get("cg", (0.0, 0.0))),
-                  inertia, number(t, "damping_ratio", where, default=0.0, nonnegative=True) * K)
+                  inertia, damping * K)
     aero = _aerofoil(section(t, "aero"), where + ".aero", inflow) if "aero" in t else None
     mem = Member(t["name"], number(t, "length", where, positive=True),
                  elements if elements is not None else t.get("elements", 4), sec,
@@ -115,16 +120,21 @@ def from_problem(data):
     """Build a :class:`~aerotrim.aircraft.flexible.FlexibleAircraft` from a parsed problem dict.
 
     Top-level overrides (``at.load("helios", elements=8, inflow_states=4)``): ``elements`` (every
-    member), ``inflow_states`` (every lifting member), ``quadrature``, ``payload``, ``attitude``.
+    member), ``inflow_states`` (every lifting member), ``damping_ratio`` (s: stiffness-proportional
+    structural damping ``C = damping_ratio * K`` of every member, which gives a mode of frequency
+    omega the structural damping ratio ``damping_ratio * omega / 2``), ``quadrature``,
+    ``payload``, ``attitude``.
     """
     members = data.get("member")
     if not isinstance(members, list) or not members:
         raise InputError("[[member]]", members, "at least one [[member]] table")
     elements = data.get("elements")
     inflow = data.get("inflow_states")
+    damping = (number(data, "damping_ratio", "damping_ratio", nonnegative=True)
+               if "damping_ratio" in data else None)
     built, aero = [], {}
     for i, t in enumerate(members):
-        m, a = _member(dict(t), i, elements, inflow)
+        m, a = _member(dict(t), i, elements, inflow, damping)
         built.append(m)
         if a is not None:
             aero[m.name] = a
