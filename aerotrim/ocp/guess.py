@@ -18,8 +18,9 @@ def initial_guess(ocp, tr, warm=None):
 
     Precedence per signal: a previous solution (``warm``, interpolated onto the new grid), then
     the manoeuvre's guesses (:meth:`~Manoeuvre.guess_linear`, :meth:`~Manoeuvre.guess_from_simulation`),
-    then a trim (:meth:`~Manoeuvre.guess_from_trim`, else the start trim), then the fixed
-    initial values and the model's nominal values, clipped to the bounds.
+    then a straight line for a state fixed at both ends to different values, then a trim
+    (:meth:`~Manoeuvre.guess_from_trim`, else the start trim), then the fixed initial values and
+    the model's nominal values, clipped to the bounds.
     """
     S, N, m = tr.stage, tr.N, ocp.model
     T = ocp.fixed_final_time or (warm.final_time if warm is not None else None) \
@@ -40,6 +41,13 @@ def initial_guess(ocp, tr, warm=None):
     for name in S.z_names:
         j = len(z_funcs)
         base = x_base[j] if j < S.nx else u_base[m.control_index(name)]
+        a, b = S.z0_lower[j], S.zN_lower[j]
+        if (S.z0_lower[j] == S.z0_upper[j] and S.zN_lower[j] == S.zN_upper[j] and a != b
+                and np.isfinite(a) and np.isfinite(b)):
+            # fixed at both ends to different values (a climb's altitude): a straight line
+            # between them, not the start value with a jump at the last node
+            z_funcs.append(ocp.guesses.get(name, lambda s, a=a, b=b: a + (b - a) * s))
+            continue
         z_funcs.append(ocp.guesses.get(name, lambda s, b=base: np.full_like(s, b)))
     for i, name in enumerate(m.control_names):
         if i in S.rated:
