@@ -71,5 +71,5 @@ def test_damping_ratio_override_damps_the_elastic_modes_of_the_trimmed_aircraft(
 
 
 def test_damping_ratio_override_must_be_nonnegative():
-    with pytest.raises(InputError, match="damping_ratio"):
+    with pytest.raises(InputError, match=r"helios.damping_ratio = -0.01"):
         at.load("helios", elements=1, damping_ratio=-0.01)

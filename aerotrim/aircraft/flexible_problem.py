@@ -130,7 +130,8 @@ def from_problem(data):
         raise InputError("[[member]]", members, "at least one [[member]] table")
     elements = data.get("elements")
     inflow = data.get("inflow_states")
-    damping = (number(data, "damping_ratio", "damping_ratio", nonnegative=True)
+    top = str(data.get("name", "flexible_aircraft"))      # where a top-level key is reported
+    damping = (number(data, "damping_ratio", top, nonnegative=True)
                if "damping_ratio" in data else None)
     built, aero = [], {}
     for i, t in enumerate(members):
@@ -194,9 +195,9 @@ def from_problem(data):
                 "inertia": np.asarray(b.get("inertia", (0.0, 0.0, 0.0)), float)}
     tr = section(data, "trim", required=False)
     ac = FlexibleAircraft(st, aero, parts, engines, groups, body=body,
-                          payload=number(data, "payload", "payload", default=0.0, nonnegative=True),
+                          payload=number(data, "payload", top, default=0.0, nonnegative=True),
                           attitude=data.get("attitude", "quaternion"),
-                          gravity=number(data, "gravity", "gravity", default=9.80665, positive=True),
+                          gravity=number(data, "gravity", top, default=9.80665, positive=True),
                           speed_scale=number(tr, "speed", "trim", default=10.0, positive=True),
                           tip_member=data.get("tip_member"), name=data.get("name", "flexible_aircraft"),
                           description=data.get("description", ""))
