@@ -32,8 +32,16 @@ start), with a max(|z|, 1) step it takes 1.26 / 4.26 s (x15 / x19); with the 140
 8 steps and no Jacobian, 0.020 / 0.029 s (fsolve given that Jacobian x62 / x147); cold trim 10
 steps, 2 Jacobians, 0.20 / 0.47 s, fsolve (MINPACK, converges) x3.3 / x6.3; at.linearize
 0.09 / 0.30 s against central differences 5.8 / 36 s, max relative difference 1.7e-10 / 1.9e-9.
-The build grows about 3.7x per doubling of the elements (16 per member, 781 states, not built:
-about 280 s CPU and 1e8 operations by that growth; one forward-difference Jacobian there 13 s).
+The build grows about 3.7x per doubling of the elements from 4 to 8.
+
+16 per member (one run of ``--elements 16 --build-limit 16``, 2 cores shared, load 1.8-3.3): 781
+states, 1563 trim unknowns, residual 1.08e6 operations (2.6 ms), at.load 2.4 s; build 261 s CPU
+(1.05e8 operations: x3.5 over 8 elements), first linearisation after it 16.6 s CPU; one exact
+Jacobian 540 ms against 4134 ms for one forward-difference Jacobian; cold trim 10 steps, 2
+Jacobians, 1.20 s, fsolve x6.1 (MINPACK) / x11 (max(|z|, 1) step); 150 kg from 140 kg (predictor) 5
+steps, 1 Jacobian, 0.67 s, fsolve with MINPACK's differences fails (ier=5), with a max(|z|, 1) step
+x22; with the 140 kg Jacobian kept 8 steps, 0.063 s (x236); at.linearize 0.91 s against central
+differences 193 s (x213), max relative difference 1.9e-8.
 """
 
 import argparse
