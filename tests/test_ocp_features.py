@@ -200,3 +200,28 @@ def test_interval_assembled_derivatives_equal_casadi_whole_nlp_derivatives(schem
     for mine, ref in ((J, ref_J), (H, ref_H)):
         mine, ref = np.array(ca.densify(mine)), np.array(ca.densify(ref))
         assert np.abs(mine - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
+def test_scales_by_name_pattern_make_a_micrometre_manoeuvre_exact():
+    """x'' = a, |a| <= 1e-6 m/s^2, rest to rest over d = 1e-6 m: T = 2 sqrt(d / a) = 2 s. The NLP
+    is solved to its tolerance in units of each signal's scale, so positions of a micrometre need
+    a micrometre scale: with ``scale("[xv]", 1e-6)`` (a pattern over the state names) T is exact
+    to the tolerance (with the unit scales Ipopt stops about 0.5 % short)."""
+    ocp = rest_to_rest(double_integrator(a_max=1e-6), d=1e-6)
+    ocp.scale("[xv]", 1e-6)
+    ocp.scale("a", 1e-6)
+    assert ocp.scales == {"x": 1e-6, "v": 1e-6, "a": 1e-6}
+    sol = ocp.solve(at.Collocation(intervals=20))
+    assert sol.final_time == pytest.approx(2.0, rel=1e-6)
+    with pytest.raises(InputError, match="pattern matching"):
+        ocp.scale("*_ext", 1e-7)
+    with pytest.raises(InputError, match="positive"):
+        ocp.scale("x", -1.0)
+
+
+def test_spec_scales_table_sets_the_scales_and_checks_them(load_edited):
+    ocp = load_edited("manoeuvres/navion_pullup", "[rate_bounds]",
+                      '[scales]\n"[uvw]" = 50.0\ntheta = 0.2\n\n[rate_bounds]')
+    assert ocp.scales["u"] == ocp.scales["w"] == 50.0 and ocp.scales["theta"] == 0.2
+    with pytest.raises(InputError, match="zz"):
+        load_edited("manoeuvres/navion_pullup", "[rate_bounds]", '[scales]\nzz = 1.0\n\n[rate_bounds]')

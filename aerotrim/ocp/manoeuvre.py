@@ -195,11 +195,32 @@ class Manoeuvre:
         return p
 
     def scale(self, name, value):
-        """Typical magnitude of a state or control, used to scale variables and judge defects."""
-        self.model.signal(name)
-        if not float(value) > 0:
+        """Typical magnitude of a state or control (its unit), used to scale the NLP variables
+        and to judge the re-simulation defect; it replaces the model's own scale of the signal.
+
+        ``name`` may be a shell-style pattern over the state and control names (``"*_ext"``:
+        every extension strain of a flexible aircraft); a pattern that matches nothing is an
+        error. Signals far smaller than their scale are solved only to the constraint
+        tolerance relative to the scale: give strains their typical magnitude.
+        """
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            value = float("nan")
+        if not value > 0 or not math.isfinite(value):
             raise InputError(f"scale of {name}", value, "a positive number")
-        self.scales[name] = float(value)
+        if any(c in name for c in "*?["):
+            import fnmatch
+            pool = self.model.state_names + self.model.control_names
+            names = fnmatch.filter(pool, name)
+            if not names:
+                raise InputError("scale", name, "a state or control name, or a pattern matching "
+                                 f"some (e.g. {pool[0]!r}, '*_ext')")
+        else:
+            self.model.signal(name)
+            names = [name]
+        for n in names:
+            self.scales[n] = value
         self._changed()
 
     # ------------------------------------------------------------------ bounds and paths

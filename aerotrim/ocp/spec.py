@@ -26,6 +26,8 @@ the discretisation::
     load_factor = [0.0, 3.5]
     [rate_bounds]                # controls: [lower, upper] in unit/s
     elevator = [-1.0, 1.0]
+    [scales]                     # optional: typical magnitudes (NLP scaling, defect units)
+    "*_ext" = 2e-7               # a state or control name, or a pattern over them
     [[waypoint]]                 # a constraint at t = fraction T
     fraction = 0.5
     signal = "phi"
@@ -176,6 +178,8 @@ def from_problem(data):
     if end.get("values"):
         ocp.end(dict(section(end, "values")))
 
+    for name, value in section(data, "scales", required=False).items():
+        ocp.scale(name, value)
     for name, pair in section(data, "bounds", required=False).items():
         ocp.bound(name, *_pair(pair, f"[bounds].{name}"))
     for name, pair in section(data, "rate_bounds", required=False).items():
