@@ -46,6 +46,15 @@ def test_helios_climb_spec_loads_the_flexible_aircraft_with_its_model_options(cl
     m = ocp.model
     assert type(m).__name__ == "FlexibleAircraft"
     assert m.nx == 13 + 6 * 1 * 4 * 2                    # [model_options] elements = 1
+    st = m.structure                                     # damping_ratio = 0.01 s: C = 0.01 K
+    np.testing.assert_allclose(st.damping, 0.01 * st.stiffness, rtol=1e-12, atol=0)
+    # [scales]: the strains' typical magnitudes, within a factor 10 of the start trim's largest
+    for kind in ("ext", "twist", "flap", "chord"):
+        names = [n for n in m.strain_names if n.endswith(kind)]
+        largest = max(abs(ocp.start_trim.x[m.state_index(n)]) for n in names)
+        assert {ocp.scales[n] for n in names} == {ocp.scales[names[0]]}
+        assert 0.1 < ocp.scales[names[0]] / largest < 10.0, kind
+        assert ocp.scales[names[0] + "_dot"] == pytest.approx(10 * ocp.scales[names[0]])
     op = ocp.start_trim
     assert op.max_residual < 1e-10
     assert op.outputs["airspeed"] == pytest.approx(SPEED, abs=1e-9)
