@@ -105,3 +105,24 @@ def test_thrust_bends_the_wing_so_the_tip_bound_limits_the_steady_climb(climb):
     t_min, t_bounded = GAIN / rate_full, GAIN / rate_bounded
     assert t_min < ocp.guess_time < t_bounded + 15.0
     assert ocp.time_bounds[0] < t_min
+
+
+def test_excess_power_gives_the_minimum_time_a_solve_must_respect(climb):
+    """Start and end are level trims at the same speed, so the climb must supply 20 m of potential
+    energy from excess power: t >= 20 m / (best steady climb rate). Flying slower to keep the tip
+    within its bound costs no net kinetic energy. At full throttle the steady climb rate peaks near
+    11-12 m/s (0.536 m/s) and at 11 m/s the tip stays within the bound, so no solution of this spec
+    may be faster than about 37.3 s (at N = 40 the NLP iterates reach 35 s: the discretisation
+    error helps it, see the spec's header)."""
+    ocp = climb
+    b = _tip_bound(ocp)
+    guess, rates = ocp.start_trim, {}
+    for speed in (10.0, 11.0, 12.192, 13.0):
+        op = at.trim(ocp.model, at.Climb(speed=speed, altitude=10.0, climb_angle=0.03),
+                     free=["climb_rate"], fix={"throttle": 1.0}, guess=guess)
+        rates[speed], guess = (op.outputs["climb_rate"], op.outputs["tip_deflection"]), op
+    best = max(r for r, _ in rates.values())
+    assert best == pytest.approx(0.536, abs=0.003)
+    assert rates[11.0][1] < b.upper < rates[12.192][1]   # full throttle within the bound at 11 m/s
+    assert GAIN / best == pytest.approx(37.3, abs=0.3)
+    assert ocp.time_bounds[0] < GAIN / best
