@@ -164,6 +164,23 @@ def test_helios_has_no_flutter_up_to_60_m_s_in_any_constraint_case(helios):
     assert rows["free flight"].divergence_speed is None
 
 
+def test_repeated_real_roots_of_the_two_wings_are_divergence_not_flutter():
+    """At 4 elements per panel the clamped Helios has a repeated real bending root (left and
+    right wing) that crosses zero near 21 m/s. The eigensolver returns the pair with an imaginary
+    part of 1e-10 |s|; counted as oscillatory its damping g is +-2, and the crossing was reported
+    as a flutter of 0 Hz at 21.1 m/s on one speed grid and as a 0.39 Hz flutter at 24 m/s on
+    another. It is a divergence, at the same speed on both grids."""
+    ac = at.load("helios", elements=4)
+    par = {f"{e.name}_thrust_max": 1000.0 for e in ac.engines}
+    trims = {}
+    results = [at.flutter(ac, constrain="all", speeds=(12.192, 60.0, n), parameters=par,
+                          trims=trims) for n in (17, 9)]   # the 9-point speeds are among the 17
+    for r in results:
+        assert r.flutter_speed is None
+        assert r.divergence_speed == pytest.approx(21.14, abs=0.05)
+    assert results[0].divergence_speed == pytest.approx(results[1].divergence_speed, abs=0.02)
+
+
 def test_held_attitude_is_exact_for_quaternion_and_euler_attitude_states():
     """Holding pitch (and roll, yaw) changes the quaternion perturbation to Euler perturbations by
     the exact Jacobian of the Euler outputs: the same aircraft with quaternion or 3-2-1 Euler
