@@ -1,17 +1,16 @@
 """Optimal control on the free-flying very flexible Helios (issue 11): the built-in spec
 ``manoeuvres/helios_climb`` and the generic ``Manoeuvre`` path it goes through.
 
-What is checked here (cheap): the spec loads the flexible aircraft with its ``[model_options]``
-(strictly validated by the model's own schema), starts in level-flight trim, ends in level-flight
-trim 20 m higher, and its manoeuvre is transcribed through the same Stage as the Navion's: SX
-user functions and an SX implicit-collocation interval (the aircraft's explicit dynamics need an
-MX linear solve, its residual is SX), no aircraft-specific branch. The physics that makes the
-tip-deflection bound the binding one is checked by trims: thrust bends the wing up, so a steady
-full-throttle climb exceeds the bound that the level-flight start respects, and the best steady
-climb within the bound is slower than the full-throttle one. Those two steady climb rates bracket
-the minimum time by excess power (20 m of potential energy, same speed at start and end).
-
-The full collocation solve is not run here (see the spec's header: build and iteration cost).
+Checked here: the spec loads the flexible aircraft with its ``[model_options]`` (strictly
+validated by the model's own schema) and ``[scales]``, starts in level-flight trim, ends in level
+flight 20 m higher at the start speed, and its manoeuvre is transcribed through the same Stage as
+the Navion's: SX user functions and an SX implicit-collocation interval (the aircraft's explicit
+dynamics need an MX linear solve, its residual is SX), no aircraft-specific branch. The physics
+that makes the tip-deflection bound the binding one is checked by trims: thrust bends the wing up,
+so a steady full-throttle climb at the start speed exceeds the bound that the level-flight start
+respects. Excess power gives the minimum time (20 m of potential energy, same speed at start and
+end): 37.3 s. The collocation solve (N = 10, degree 5: about 4 minutes on one core) must respect
+it, fly at full throttle with the tip bound active, and end level at 20 m.
 """
 
 import numpy as np
@@ -59,11 +58,13 @@ def test_helios_climb_spec_loads_the_flexible_aircraft_with_its_model_options(cl
     assert op.max_residual < 1e-10
     assert op.outputs["airspeed"] == pytest.approx(SPEED, abs=1e-9)
     assert ocp.initial_values["altitude"] == 0.0
-    ((cond, free),) = ocp.final_conditions
-    assert isinstance(cond, at.LevelFlight) and cond.altitude == GAIN and cond.speed == SPEED
-    assert set(free) == {"north", "east"}
+    assert not ocp.final_conditions                      # level flight, not a full trim
+    assert ocp.final_values == {"altitude": GAIN, "q": 0.0}
+    # at the end (fraction 1): climb angle 0 and the start speed
+    assert sorted((f, b.lower, b.upper) for f, b in ocp.waypoints) == [(1.0, 0.0, 0.0),
+                                                                      (1.0, SPEED, SPEED)]
     assert ocp.free_time and ocp.time_weight == 1.0
-    assert ocp.method.kind == "collocation"
+    assert ocp.method.kind == "collocation" and ocp.method.degree == 5
 
 
 def test_helios_climb_goes_through_the_generic_sx_stage(climb):
@@ -126,3 +127,24 @@ def test_excess_power_gives_the_minimum_time_a_solve_must_respect(climb):
     assert rates[11.0][1] < b.upper < rates[12.192][1]   # full throttle within the bound at 11 m/s
     assert GAIN / best == pytest.approx(37.3, abs=0.3)
     assert ocp.time_bounds[0] < GAIN / best
+
+
+def test_helios_climb_solves_above_the_excess_power_minimum_with_the_tip_bound_active(climb):
+    """The collocation solve (coarser than the spec's N = 20 to keep the test to minutes: N = 20
+    gives 38.19 s in 33 iterations). The optimum flies the physics of the steady climbs: full
+    throttle, slower than the start (about 11-11.5 m/s, where full throttle keeps the tip within
+    its bound), the tip bound active, and it takes a little longer than the 37.3 s of a steady
+    climb because it must first slow down and finally level off and speed up again."""
+    ocp = climb
+    sol = ocp.solve(at.Collocation(intervals=10, degree=5, scheme="radau"), verify=False)
+    assert sol.success and sol.stats["iterations"] < 80
+    assert 37.3 < sol.final_time < 41.0                            # s (N = 10: 39.23 s)
+    _, tip = sol.sample("tip_deflection", grid="control")
+    assert tip.max() == pytest.approx(_tip_bound(ocp).upper, abs=0.01)    # m: the bound binds
+    assert tip.max() <= _tip_bound(ocp).upper + 1e-6
+    _, thr = sol.sample("throttle", grid="control")
+    assert np.mean(thr > 0.999) > 0.6                               # full throttle most of the way
+    _, speed = sol.sample("airspeed")
+    assert 10.5 < speed.min() < 11.7 and speed[-1] == pytest.approx(SPEED, abs=1e-6)
+    assert sol.value("altitude") == pytest.approx(GAIN, abs=1e-6)
+    assert abs(sol.value("gamma")) < 1e-6 and abs(sol.value("q")) < 1e-6
