@@ -162,12 +162,25 @@ def _forget_kept_models():
 @pytest.mark.parametrize("old, new, words", [
     ("[model_options]", "[model_option]", ["[model_option]", "did you mean '[model_options]'"]),
     ("elements = 1", "elementz = 1", ["elementz", "did you mean 'elements'"]),
+    ("damping_ratio = 0.01", "damping_ration = 0.01", ["damping_ration",
+                                                        "did you mean 'damping_ratio'"]),
+    ("\n[scales]", "\n[scale]", ["[scale]", "did you mean '[scales]'"]),   # the table, not the header
+    ('"*_flap" = 3e-4', '"*_flapp" = 3e-4', ["*_flapp", "a pattern matching some"]),
+    # an output has no NLP variable: its scale would do nothing
+    ('"*_flap" = 3e-4', "tip_deflection = 0.1", ["tip_deflection", "state or control"]),
 ])
 def test_a_misspelt_model_options_table_or_key_of_a_manoeuvre_is_refused(capsys, edited_problem,
                                                                           old, new, words):
-    """The manoeuvre spec's [model_options] table (load options of its model) and its keys are
-    checked: a misspelling is a one-line error with exit 2, before anything is built."""
+    """The manoeuvre spec's [model_options] table (load options of its model) and its keys, and
+    its [scales] table and names, are checked: a misspelling, or a scale that would do nothing,
+    is a one-line error with exit 2."""
     rc, _, err = run(capsys, "manoeuvre", str(edited_problem("manoeuvres/helios_climb", old, new)))
     assert rc == 2 and len(err.strip().splitlines()) == 1, err
     for w in words:
         assert w in err, err
+
+
+def test_a_misspelt_damping_ratio_override_is_refused(capsys):
+    rc, _, err = run(capsys, "trim", "helios", "--set", "damping_ration=0.01")
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "damping_ration" in err and "damping_ratio" in err.split("damping_ration", 1)[1], err

@@ -28,7 +28,7 @@ import numbers
 import casadi as ca
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, UnknownNameError
 from .constraints import Bounded, split_constraint
 
 __all__ = ["Manoeuvre"]
@@ -209,16 +209,17 @@ class Manoeuvre:
             value = float("nan")
         if not value > 0 or not math.isfinite(value):
             raise InputError(f"scale of {name}", value, "a positive number")
+        pool = self.model.state_names + self.model.control_names   # what the NLP scales
         if any(c in name for c in "*?["):
             import fnmatch
-            pool = self.model.state_names + self.model.control_names
             names = fnmatch.filter(pool, name)
             if not names:
                 raise InputError("scale", name, "a state or control name, or a pattern matching "
                                  f"some (e.g. {pool[0]!r}, '*_ext')")
-        else:
-            self.model.signal(name)
+        elif name in pool:
             names = [name]
+        else:             # an output or parameter has no NLP variable: its scale would do nothing
+            raise UnknownNameError("scale", name, pool, "state or control")
         for n in names:
             self.scales[n] = value
         self._changed()
