@@ -77,6 +77,7 @@ from ..aeroelastic.result import FlutterResult
 from ..aeroelastic.tracking import check_speeds, damping_g, follow_branches, pick_branch
 from ..errors import InputError, TrimError
 from ..trim import TrimResult
+from .flexible import _ELASTIC_NAMES     # the same names as the linearisation's modes
 from ..modes import Mode, ModeTable, _name_flight_modes, _scaling, upper_root
 
 __all__ = ["DOFS", "RIGID_DOFS", "SEED001_CASES", "ConstrainedSystem", "constrained_system",
@@ -96,8 +97,6 @@ SEED001_CASES = (("fully constrained", RIGID_DOFS),
 _BODY = ("u", "v", "w", "p", "q", "r")
 _TRANSLATIONS = ("surge", "sway", "plunge")
 _BODY_TO_EARTH = {"u": "v_north", "v": "v_east", "w": "v_up"}
-_ELASTIC_NAMES = {"ext": "wing extension", "twist": "wing torsion", "flap": "wing bending",
-                  "chord": "wing chordwise bending"}
 #: quaternion names in the model's mode groups -> the Euler names that replace them
 _QUAT_TO_EULER = {"q0": (), "q1": ("phi",), "q2": ("theta",), "q3": ("psi",)}
 
