@@ -144,15 +144,24 @@ class PiecewiseSimulator:
     points : int
         Output points per interval (equally spaced, the interval end included).
     tolerance : float
-        Relative and absolute tolerance.
+        Relative and absolute tolerance; the absolute one in units of ``scale``.
+    scale : array (nz,), optional
+        Typical magnitude of each state (its unit). CVODES integrates ``z / scale``, so the
+        absolute tolerance means the same fraction of every state: with one absolute tolerance
+        in SI units, a strain of 1e-7 and a position of 1e3 m cannot both be integrated
+        accurately. Default: 1 (absolute tolerance in SI units).
     """
 
-    def __init__(self, f, points=1, tolerance=1e-10):
+    def __init__(self, f, points=1, tolerance=1e-10, scale=None):
         nz, nv, np_ = (f.size1_in(i) for i in range(3))
-        z = ca.MX.sym("z", nz)
+        self.scale = np.ones(nz) if scale is None else np.asarray(scale, float).ravel()
+        if self.scale.shape != (nz,) or not np.all(np.isfinite(self.scale)) or np.any(self.scale <= 0):
+            raise InputError("PiecewiseSimulator scale", scale, f"{nz} finite positive magnitudes")
+        s = ca.DM(self.scale)
+        x = ca.MX.sym("z_scaled", nz)
         prm = ca.MX.sym("prm", nv + np_ + 1)
         v, p, h = prm[:nv], prm[nv:nv + np_], prm[nv + np_]
-        dae = {"x": z, "p": prm, "ode": h * f(z, v, p)}
+        dae = {"x": x, "p": prm, "ode": h * f(x * s, v, p) / s}
         grid = list(np.linspace(0.0, 1.0, points + 1)[1:])
         opts = {"abstol": tolerance, "reltol": tolerance, "max_num_steps": 100000}
         self.points = points
@@ -166,7 +175,7 @@ class PiecewiseSimulator:
         t : ndarray (N points + 1,)
         Z : ndarray (nz, N points + 1)
         """
-        z = np.asarray(z0, float).ravel()
+        z = np.asarray(z0, float).ravel() / self.scale
         ts, Zs = [times[0]], [z]
         for k in range(V.shape[1]):
             h = times[k + 1] - times[k]
@@ -179,7 +188,7 @@ class PiecewiseSimulator:
             ts += list(times[k] + h * np.linspace(0, 1, self.points + 1)[1:])
             Zs += list(Zk.T)
             z = Zk[:, -1]
-        return np.array(ts), np.array(Zs).T
+        return np.array(ts), np.array(Zs).T * self.scale[:, None]
 
 
 def state_feedback(K, op, states=None, controls=None):

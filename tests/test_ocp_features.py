@@ -206,13 +206,16 @@ def test_scales_by_name_pattern_make_a_micrometre_manoeuvre_exact():
     """x'' = a, |a| <= 1e-6 m/s^2, rest to rest over d = 1e-6 m: T = 2 sqrt(d / a) = 2 s. The NLP
     is solved to its tolerance in units of each signal's scale, so positions of a micrometre need
     a micrometre scale: with ``scale("[xv]", 1e-6)`` (a pattern over the state names) T is exact
-    to the tolerance (with the unit scales Ipopt stops about 0.5 % short)."""
+    to the tolerance (with the unit scales Ipopt stops about 0.5 % short). The re-simulation
+    integrates the scaled states, so its defect is measured in micrometres too (with CVODES'
+    absolute tolerance of 1e-10 in metres it read 7.6e-4 of the scale for an exact solution)."""
     ocp = rest_to_rest(double_integrator(a_max=1e-6), d=1e-6)
     ocp.scale("[xv]", 1e-6)
     ocp.scale("a", 1e-6)
     assert ocp.scales == {"x": 1e-6, "v": 1e-6, "a": 1e-6}
     sol = ocp.solve(at.Collocation(intervals=20))
     assert sol.final_time == pytest.approx(2.0, rel=1e-6)
+    assert sol.max_defect < 1e-6                # piecewise-constant a: collocation is exact
     with pytest.raises(InputError, match="pattern matching"):
         ocp.scale("*_ext", 1e-7)
     with pytest.raises(InputError, match="positive"):

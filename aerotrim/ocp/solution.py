@@ -172,11 +172,13 @@ class ManoeuvreSolution(Record):
         The simulation starts from the solution's initial state and runs through all intervals
         with the piecewise-constant optimal decisions (it is not reset at the nodes), so
         ``max_defect`` is the accumulated discretisation error of the whole trajectory, in units
-        of each state's scale. Path constraints and state bounds are checked at ``points``
-        instants per interval of the simulation.
+        of each state's scale. CVODES integrates the scaled states, so ``tolerance`` is relative
+        and, in units of each state's scale, absolute: the simulation error is well below the
+        defect it measures for strains of 1e-7 as for positions of 1e3 m. Path constraints and
+        state bounds are checked at ``points`` instants per interval of the simulation.
         """
         S = self.stage
-        sim = PiecewiseSimulator(S.f, points=points, tolerance=tolerance)
+        sim = PiecewiseSimulator(S.f, points=points, tolerance=tolerance, scale=S.z_scale)
         t, Zs = sim.run(self.Z[:, 0], self.V, self.p, self.times)
         nodes = Zs[:, ::points]
         err = np.abs(nodes - self.Z) / S.z_scale[:, None]
