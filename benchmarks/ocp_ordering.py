@@ -6,19 +6,21 @@ script measures both on
 
 * the Navion pull-up (13 states, degree 3: an interval's dense block nz (d + 1) = 52), N = 200,
   solved to convergence;
-* the flexible Helios climb (61 states, degree 5: block 366), N = 10, the first 6 Ipopt iterations
+* the flexible Helios climb (63 states with the rate-limited flap and throttle, degree 5: block
+  378), N = 10, the first 6 Ipopt iterations
   (the time per iteration is the figure; a full solve takes minutes),
 
 and prints Ipopt's wall time in the linear solver (``PDSystemSolverTotal``) and the whole solve,
 medians of ``repeats`` runs, with the ratio AMD / METIS. Same NLP, same start, same options
 except the ordering.
 
-Measured (2-core machine, OPENBLAS_NUM_THREADS=1): Navion AMD 10-20 % faster (N = 100-400); Helios'
-linear algebra 7x (degree 5, N = 10) to 11x (degree 3, N = 20) faster with METIS. The default
-stays AMD because the Helios climb, whose KKT systems are ill-conditioned, takes a different
-Ipopt path with METIS: at N = 10 the same optimum (T = 39.23 s) in 199 iterations instead of 38,
-at N = 20 a non-physical optimum at the lower time bound (30 s, below the 37.3 s excess power
-allows) instead of 38.19 s.
+Measured (2-core machine, OPENBLAS_NUM_THREADS=1): Navion AMD 10-20 % faster (N = 100-400,
+linear solver x0.74 at N = 200); Helios' linear algebra 7.9x faster with METIS (degree 5,
+N = 10; the whole 6 iterations 2.8x) and 11x (degree 3, N = 20). The default stays AMD because
+the Helios climb, whose KKT systems are ill-conditioned, takes a different Ipopt path with METIS:
+at N = 10 the same optimum (T = 39.23 s) in 199 iterations instead of 38, at N = 20 a
+non-physical optimum at the lower time bound (30 s, below the 37.3 s excess power allows)
+instead of 38.19 s.
 
 Run: python benchmarks/ocp_ordering.py [repeats]
 """
