@@ -9,8 +9,9 @@ dynamics need an MX linear solve, its residual is SX), no aircraft-specific bran
 that makes the tip-deflection bound the binding one is checked by trims: thrust bends the wing up,
 so a steady full-throttle climb at the start speed exceeds the bound that the level-flight start
 respects. Excess power gives the minimum time (20 m of potential energy, same speed at start and
-end): 37.3 s. The collocation solve (N = 10, degree 5: about 4 minutes on one core) must respect
-it, fly at full throttle with the tip bound active, and end level at 20 m.
+end): 37.3 s. The collocation solve (the spec's N = 20, degree 5: about 2 minutes on one core,
+most of it building the derivatives) must respect it, fly at full throttle with the tip bound
+active, and end level at 20 m.
 """
 
 import numpy as np
@@ -130,15 +131,18 @@ def test_excess_power_gives_the_minimum_time_a_solve_must_respect(climb):
 
 
 def test_helios_climb_solves_above_the_excess_power_minimum_with_the_tip_bound_active(climb):
-    """The collocation solve (coarser than the spec's N = 20 to keep the test to minutes: N = 20
-    gives 38.19 s in 33 iterations). The optimum flies the physics of the steady climbs: full
-    throttle, slower than the start (about 11-11.5 m/s, where full throttle keeps the tip within
-    its bound), the tip bound active, and it takes a little longer than the 37.3 s of a steady
-    climb because it must first slow down and finally level off and speed up again."""
+    """The spec's collocation solve (N = 20, degree 5). The optimum flies the physics of the
+    steady climbs: full throttle, slower than the start (about 11-11.5 m/s, where full throttle
+    keeps the tip within its bound), the tip bound active, and it takes a little longer than the
+    37.3 s of a steady climb because it must first slow down and finally level off and speed up
+    again. The iteration count guards the MUMPS settings for large interval blocks (METIS, pivot
+    tolerance 1e-4: 21 iterations; with Ipopt's 1e-6 the ill-conditioned KKT systems took 33
+    iterations with AMD and 187, to a spurious 30 s optimum, with METIS)."""
     ocp = climb
-    sol = ocp.solve(at.Collocation(intervals=10, degree=5, scheme="radau"), verify=False)
-    assert sol.success and sol.stats["iterations"] < 80
-    assert 37.3 < sol.final_time < 41.0                            # s (N = 10: 39.23 s)
+    sol = ocp.solve(verify=False)
+    assert ocp.method.intervals == 20 and ocp.method.degree == 5
+    assert sol.success and sol.stats["iterations"] < 40
+    assert 37.3 < sol.final_time < 39.0                            # s (38.19 s)
     _, tip = sol.sample("tip_deflection", grid="control")
     assert tip.max() == pytest.approx(_tip_bound(ocp).upper, abs=0.01)    # m: the bound binds
     assert tip.max() <= _tip_bound(ocp).upper + 1e-6

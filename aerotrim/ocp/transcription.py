@@ -32,10 +32,27 @@ __all__ = ["Transcription", "solve"]
 # that fails that way is repeated with the monotone (Fiacco-McCormick) strategy, see run().
 _IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-8, "max_iter": 1000,
                    "mu_strategy": "adaptive",
-                   "bound_mult_init_method": "mu-based",
-                   # approximate minimum degree ordering: about half the MUMPS time of the
-                   # automatic choice on these banded KKT systems (Navion pull-up, N = 100-200)
-                   "mumps_pivot_order": 0}
+                   "bound_mult_init_method": "mu-based"}
+
+# MUMPS settings by the size of one interval's dense block of the KKT matrix, nz (d + 1) (its
+# states at the node and the collocation points), measured in benchmarks/ocp_ordering.py:
+# - small blocks (the Navion manoeuvres: 13 states, 52 at degree 3): approximate minimum degree
+#   ordering, about half the MUMPS time of the automatic choice at N = 100-200 and 10-20 % less
+#   than METIS, with Ipopt's pivot tolerance (1e-6; a stricter one leads the Navion roll at
+#   N = 100-200 to other local optima, 2.61 and 7.04 s instead of 2.48 s);
+# - large blocks (the flexible Helios climb: 63 states, 378 at degree 5): METIS nested dissection
+#   factorises 7.9x faster, and the pivot tolerance 1e-4 keeps these ill-conditioned systems
+#   accurate: N = 20 converges to T = 38.19 s in 21 iterations and 45 s instead of 33 and 361 s
+#   (AMD, 1e-6); METIS with 1e-6 wandered for 187 iterations to a spurious optimum at the time
+#   bound.
+_LARGE_BLOCK = 100
+_MUMPS_SMALL = {"mumps_pivot_order": 0}
+_MUMPS_LARGE = {"mumps_pivot_order": 5, "mumps_pivtol": 1e-4}
+
+
+def mumps_options(block):
+    """Ipopt's MUMPS options for a KKT matrix whose intervals are dense blocks of ``block``."""
+    return dict(_MUMPS_LARGE if block > _LARGE_BLOCK else _MUMPS_SMALL)
 
 
 class _Block:
@@ -67,6 +84,7 @@ class Transcription:
         nz, nv, nx = S.nz, S.nv, S.nx
         self.T_scale = ocp.fixed_final_time or ocp.guess_time or 1.0
         self.n_end_xdot = nx if S.n_end_trim else 0
+        self.block = nz * (d + 1)      # one interval's dense block of the KKT matrix (MUMPS options)
 
         # one copy of the final time per interval, chained by equalities: every constraint then
         # involves only its own interval's variables, so the Jacobian and Hessian stay banded
@@ -262,15 +280,12 @@ class Transcription:
 
     def run(self, w0, ipopt=None, lam_x=None, lam_g=None):
         options = dict(_IPOPT_DEFAULTS)
+        options.update(mumps_options(self.block))
         if lam_x is not None:
             options.update({"warm_start_init_point": "yes", "warm_start_bound_push": 1e-9,
                             "warm_start_bound_frac": 1e-9, "warm_start_slack_bound_push": 1e-9,
                             "warm_start_slack_bound_frac": 1e-9, "warm_start_mult_bound_push": 1e-9,
-                            "mu_init": 1e-6, "mu_strategy": "monotone",
-                   "bound_mult_init_method": "mu-based",
-                   # approximate minimum degree ordering: about half the MUMPS time of the
-                   # automatic choice on these banded KKT systems (Navion pull-up, N = 100-200)
-                   "mumps_pivot_order": 0})
+                            "mu_init": 1e-6, "mu_strategy": "monotone"})
         options.update(ipopt or {})
         t0 = _time.perf_counter()
         solver = self.solver(options)
