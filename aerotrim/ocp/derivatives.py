@@ -91,15 +91,22 @@ def interval_derivatives(tr, F, f_rest):
     jac_local = ca.Function("interval_jac", [y, p, k], [ca.vertcat(*Jl.nonzeros())])
     hess_local = ca.Function("interval_hess", [y, p, k, lam_f, lam_c], [ca.vertcat(*Hl.nonzeros())])
 
-    # ---- the remaining rows and the objective outside the intervals, on their own graph
+    # ---- the remaining rows and the objective outside the intervals, on their own graph: only
+    # the blocks that own such rows are expanded to SX (never the mapped collocation equations,
+    # whose expansion grows with N: 3 GB per 20 intervals for the flexible Helios at degree 5)
     xs, ps = ca.SX.sym("x", n_w), ca.SX.sym("p", npar)
-    nlp = ca.Function("nlp", [tr.nlp["x"], tr.nlp["p"]], [f_rest, tr.nlp["g"]]).expand()
-    fr, g = nlp(xs, ps)
-    g_rest = g[rest_rows.tolist()]
+    rest_parts = []
+    for b, e in zip(tr.blocks, tr.g_blocks):
+        local = rest_rows[(rest_rows >= b.offset) & (rest_rows < b.offset + b.size)] - b.offset
+        if local.size:
+            rest_parts.append(e if local.size == b.size else e[local.tolist()])
+    g_rest_mx = ca.vertcat(*rest_parts) if rest_parts else ca.MX(0, 1)
+    rest = ca.Function("nlp_rest", [tr.nlp["x"], tr.nlp["p"]], [f_rest, g_rest_mx]).expand()
+    fr, g_rest = rest(xs, ps)
     lam_r = ca.SX.sym("lam_rest", rest_rows.size)
     Jr = ca.jacobian(g_rest, xs)
     Hr = ca.triu(ca.hessian(lam_f * fr + ca.dot(lam_r, g_rest), xs)[0])
-    g_fun = ca.Function("g", [xs, ps], [g])
+    g_fun = ca.Function("g", [tr.nlp["x"], tr.nlp["p"]], [tr.nlp["g"]])   # MX: the mapped intervals
     jac_rest = ca.Function("rest_jac", [xs, ps], [ca.vertcat(*Jr.nonzeros())])
     hess_rest = ca.Function("rest_hess", [xs, ps, lam_f, lam_r], [ca.vertcat(*Hr.nonzeros())])
 

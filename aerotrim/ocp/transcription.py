@@ -4,10 +4,11 @@ The decision variables are scaled by the signals' typical magnitudes: the final 
 states ``Z`` (nz x N+1), the piecewise-constant decisions ``V`` (nv x N), the collocation states
 (collocation only) and, when the manoeuvre ends in a trim, the state derivative at the end.
 The interval dynamics are one CasADi Function mapped over the N intervals, so the expression
-graph is the size of one interval; for SX models the NLP is expanded to SX for fast evaluation
+graph is the size of one interval; for SX models a small NLP is expanded to SX for fast evaluation
 (not with SUNDIALS integrators, which are called as functions with exact sensitivities), and a
 collocation NLP gets its Jacobian and Hessian assembled from one interval's derivatives
-(:mod:`aerotrim.ocp.derivatives`) instead of differentiating the whole expanded graph.
+(:mod:`aerotrim.ocp.derivatives`) instead of differentiating the whole expanded graph; a large
+one keeps the mapped MX graph for f and g (see ``Transcription._expand_nlp``).
 Constraints are kept in named blocks so a failed solve can say which constraint is violated
 and in which interval.
 """
@@ -46,6 +47,7 @@ _IPOPT_DEFAULTS = {"print_level": 0, "sb": "yes", "tol": 1e-8, "max_iter": 1000,
 #   (AMD, 1e-6); METIS with 1e-6 wandered for 187 iterations to a spurious optimum at the time
 #   bound.
 _LARGE_BLOCK = 100
+_EXPAND_LIMIT = 2e6      # SX operations of the N intervals together, see Transcription._expand_nlp
 _MUMPS_SMALL = {"mumps_pivot_order": 0}
 _MUMPS_LARGE = {"mumps_pivot_order": 5, "mumps_pivtol": 1e-4}
 
@@ -180,6 +182,7 @@ class Transcription:
         f_rest = ocp.time_weight * T + S.mayer(T, Z[:, N], V[:, N - 1], P, T)
         J = f_rest + ca.sum2(q)
         self.g_function = ca.Function("g", [w, P], [ca.vertcat(*g)])
+        self.g_blocks = g                # one expression per block of self.blocks, in order
         self.lbg = np.concatenate(lbg) if lbg else np.zeros(0)
         self.ubg = np.concatenate(ubg) if ubg else np.zeros(0)
         self.nlp = {"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}
@@ -272,11 +275,26 @@ class Transcription:
         key = tuple(sorted(options.items()))
         if key not in self._solvers:
             opts = {"ipopt." + k: v for k, v in options.items()}
-            opts.update({"print_time": False, "expand": self.expand})
+            opts.update({"print_time": False, "expand": self._expand_nlp()})
             if self._derivatives is not None:
                 opts.update(self._derivatives)
             self._solvers[key] = ca.nlpsol("manoeuvre", "ipopt", self.nlp, opts)
         return self._solvers[key]
+
+    def _expand_nlp(self):
+        """Whether nlpsol expands f and g to one SX graph (N copies of the interval).
+
+        Small NLPs evaluate fastest that way. With the assembled derivatives only f and g are
+        left to evaluate, and their MX graph maps the interval Function (SX); so a large NLP
+        stays MX: its expansion grows with N (4.5 GB and 49 s of the build at N = 20 for the
+        flexible Helios, 3e5 operations per interval, against 1.8 GB and 0.5 s unexpanded; the
+        Navion's 3e3 per interval expand at every N up to 600).
+        """
+        if not self.expand:
+            return False
+        if self._derivatives is None:
+            return True
+        return self.N * self.interval_function.n_instructions() <= _EXPAND_LIMIT
 
     def run(self, w0, ipopt=None, lam_x=None, lam_g=None):
         options = dict(_IPOPT_DEFAULTS)
