@@ -106,7 +106,6 @@ def interval_derivatives(tr, F, f_rest):
     lam_r = ca.SX.sym("lam_rest", rest_rows.size)
     Jr = ca.jacobian(g_rest, xs)
     Hr = ca.triu(ca.hessian(lam_f * fr + ca.dot(lam_r, g_rest), xs)[0])
-    g_fun = ca.Function("g", [tr.nlp["x"], tr.nlp["p"]], [tr.nlp["g"]])   # MX: the mapped intervals
     jac_rest = ca.Function("rest_jac", [xs, ps], [ca.vertcat(*Jr.nonzeros())])
     hess_rest = ca.Function("rest_hess", [xs, ps, lam_f, lam_r], [ca.vertcat(*Hr.nonzeros())])
 
@@ -139,6 +138,8 @@ def interval_derivatives(tr, F, f_rest):
     src_H = ca.vertcat(ca.vec(hess_local.map(N)(Y, Pm, Km, ca.repmat(lf, 1, N), Lc))[keep_local.tolist()],
                        hess_rest(x, pm, lf, lg[rest_rows.tolist()]))
     H = ca.MX(sp_H, ca.mtimes(A_H, src_H))
-    return {"jac_g": ca.Function("nlp_jac_g", [x, pm], [g_fun(x, pm), J], ["x", "p"], ["g", "jac_g_x"]),
+    # g itself: the transcription's MX function (the mapped intervals, not expanded)
+    return {"jac_g": ca.Function("nlp_jac_g", [x, pm], [tr.g_function(x, pm), J], ["x", "p"],
+                                 ["g", "jac_g_x"]),
             "hess_lag": ca.Function("nlp_hess_l", [x, pm, lf, lg], [H],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])}

@@ -225,6 +225,12 @@ class Manoeuvre:
         self._changed()
 
     # ------------------------------------------------------------------ bounds and paths
+    def scale_of(self, name):
+        """Typical magnitude of signal ``name`` (its unit): the one given to :meth:`scale`, else
+        the model's. The NLP variables, the effort and tracking weights and the re-simulation
+        defect are measured in it."""
+        return self.scales.get(name, self.model.signal(name).scale)
+
     def bound(self, name, lower=None, upper=None):
         """Bound a state, control or output by name over the whole manoeuvre.
 
@@ -384,10 +390,10 @@ class Manoeuvre:
             if self.start_trim is not None else {}
         expr = 0
         for n, wi in w.items():
-            s = self.scales.get(n, self.model.signal(n).scale)
+            s = self.scale_of(n)
             expr = expr + wi * ((self.control(n) - u0.get(n, 0.0)) / s) ** 2
         for n, wi in (rates or {}).items():
-            s = self.scales.get(n, self.model.signal(n).scale)
+            s = self.scale_of(n)
             expr = expr + float(wi) * (self.rate(n) / s) ** 2
         self.add_lagrange(expr)
 
@@ -415,7 +421,7 @@ class Manoeuvre:
                     raise InputError(f"track reference {name}", "(times, values)",
                                      "two equal-length arrays with increasing times")
                 r = ca.interpolant(f"ref_{name}", "linear", [times], values)(self._t)
-            w = (weights or {}).get(name, 1.0 / self.scales.get(name, self.model.signal(name).scale) ** 2)
+            w = (weights or {}).get(name, 1.0 / self.scale_of(name) ** 2)
             expr = expr + float(w) * (y - r) ** 2
         self.add_lagrange(expr)
 

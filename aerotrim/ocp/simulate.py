@@ -47,7 +47,7 @@ def simulate_controls(ocp, controls, T, samples):
         U[i] = [float(c(t)) if callable(c) else float(c) for t in times]
     if not np.all(np.isfinite(U)):
         raise InputError("guess_from_simulation controls", "non-finite values", "finite controls")
-    scale = [ocp.scales.get(n, m.signal(n).scale) for n in m.state_names]   # as the NLP's
-    sim = PiecewiseSimulator(m.dynamics, points=1, tolerance=1e-8, scale=scale)
+    sim = PiecewiseSimulator(m.dynamics, points=1, tolerance=1e-8,
+                             scale=[ocp.scale_of(n) for n in m.state_names])
     _, X = sim.run(x0, U[:, :-1], ocp.parameter_values, times)
     return times, X, U

@@ -40,12 +40,9 @@ class Stage:
         self.v_names = [("rate of " + n if i in self.rated else n)
                         for i, n in enumerate(m.control_names)]
 
-        def scale_of(name):
-            return ocp.scales.get(name, m.signal(name).scale)
-
-        self.z_scale = np.array([scale_of(n) for n in m.state_names]
-                                + [scale_of(m.control_names[i]) for i in self.rated], float)
-        self.v_scale = np.array([scale_of(n) for n in m.control_names], float)
+        self.z_scale = np.array([ocp.scale_of(n) for n in m.state_names]
+                                + [ocp.scale_of(m.control_names[i]) for i in self.rated], float)
+        self.v_scale = np.array([ocp.scale_of(n) for n in m.control_names], float)
         try:
             self._build_functions()
         except RuntimeError:          # a user expression that SX cannot evaluate: stay MX

@@ -181,11 +181,12 @@ class Transcription:
 
         f_rest = ocp.time_weight * T + S.mayer(T, Z[:, N], V[:, N - 1], P, T)
         J = f_rest + ca.sum2(q)
-        self.g_function = ca.Function("g", [w, P], [ca.vertcat(*g)])
+        g_all = ca.vertcat(*g)
+        self.g_function = ca.Function("g", [w, P], [g_all])
         self.g_blocks = g                # one expression per block of self.blocks, in order
         self.lbg = np.concatenate(lbg) if lbg else np.zeros(0)
         self.ubg = np.concatenate(ubg) if ubg else np.zeros(0)
-        self.nlp = {"x": w, "p": P, "f": J, "g": ca.vertcat(*g)}
+        self.nlp = {"x": w, "p": P, "f": J, "g": g_all}
         self.expand = (S.sym is ca.SX and not sundials and method.expand
                        and F.is_a("SXFunction"))    # not when the interval holds an MX solve
         self.n_w = w.numel()
