@@ -31,6 +31,11 @@ __all__ = ["Mode", "ModeTable", "modal_analysis", "NOISE", "SCALING_LEGEND"]
 #: printed values smaller than this (relative to the mode's |lambda|, or absolute for neutral
 #: modes) are numerical noise and print as 0
 NOISE = 1e-10
+#: a root oscillates when |Im s| exceeds this fraction of |s|: repeated real roots (the left and
+#: right wings' bending of a flexible aircraft) come back from the eigensolver as a pair with an
+#: imaginary part of order 1e-10 |s|; counted as oscillatory they got a period, and in a flutter
+#: sweep g = +-2, so a real root crossing zero (divergence) was reported as a flutter of 0 Hz
+OSCILLATORY = 1e-6
 
 #: how the eigenvector magnitudes of :meth:`Mode.table` are scaled (one line)
 SCALING_LEGEND = ("magnitudes: velocities / V, rates / |lambda|, positions |lambda| / V, angles "
@@ -69,7 +74,9 @@ class Mode:
 
     @property
     def is_oscillatory(self):
-        return abs(self.eigenvalue.imag) > 1e-12 * max(1.0, abs(self.eigenvalue))
+        """True when the root oscillates: |Im s| > OSCILLATORY |s| (plus 1e-12 rad/s of noise)."""
+        s = self.eigenvalue
+        return abs(s.imag) > OSCILLATORY * abs(s) + 1e-12
 
     @property
     def period(self):

@@ -506,18 +506,6 @@ class _Sweep:
 ONSET = 1e-6
 
 
-#: a root is oscillatory for flutter when |Im s| exceeds this fraction of |s|: the two wings give
-#: repeated real roots (left and right bending), which the eigensolver returns as a pair with an
-#: imaginary part of order 1e-10 |s|; counted as oscillatory, such a pair has g = +-2 and a real
-#: root crossing zero (divergence) was reported as a flutter of 0 Hz
-OSCILLATORY = 1e-6
-
-
-def _oscillatory(m):
-    """Whether the root of mode ``m`` oscillates (see :data:`OSCILLATORY`)."""
-    return abs(m.eigenvalue.imag) > OSCILLATORY * abs(m.eigenvalue)
-
-
 def _candidate(m, rule):
     """A root that may flutter (or diverge), ``rule = (max_frequency, coupled_share)``: an elastic
     root that is not an extension root (``EA`` is "effectively infinite" in the problem files:
@@ -529,7 +517,7 @@ def _candidate(m, rule):
         return False
     if m.kind == "elastic":
         return m.strain_kind != "ext"
-    return (coupled_share is not None and _oscillatory(m)
+    return (coupled_share is not None and m.is_oscillatory
             and m.strain_energy_ratio >= coupled_share)
 
 
@@ -539,7 +527,7 @@ def _growth(modes, rule, oscillatory=True):
     +-2, no measure of distance to the crossing)."""
     best, mode = -np.inf, None
     for m in modes:
-        if not _candidate(m, rule) or _oscillatory(m) != oscillatory:
+        if not _candidate(m, rule) or m.is_oscillatory != oscillatory:
             continue
         g = (float(damping_g(m.eigenvalue)) - ONSET) if oscillatory else m.eigenvalue.real
         if g > best:
@@ -632,7 +620,7 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
     s_d = np.array([_growth(t, rule, oscillatory=False)[0] for t in tables])
 
     # tracked branches for the V-g diagram
-    first = [m for m in tables[0] if _candidate(m, rule) and _oscillatory(m)]
+    first = [m for m in tables[0] if _candidate(m, rule) and m.is_oscillatory]
     first = sorted(first, key=lambda m: m.natural_frequency)[:n_branches]
     branch_names = [m.name for m in first]
     ref = [(m.eigenvalue, m.raw) for m in first]
@@ -661,7 +649,7 @@ def flexible_flutter(aircraft, constrain=(), speeds=None, *, altitude=None, cond
             # of the eigenvectors and closeness of the eigenvalues), the one that was stable and
             # crosses first; then its continuation at vf
             g = lambda q: float(damping_g(q.eigenvalue))
-            osc = lambda t: [q for q in t if _candidate(q, rule) and _oscillatory(q)]
+            osc = lambda t: [q for q in t if _candidate(q, rule) and q.is_oscillatory]
             follow = lambda t, s_ref, ref: t[pick_branch(
                 np.array([q.eigenvalue for q in t]), np.column_stack([q.raw for q in t]), s_ref, ref)]
             cand_lo = osc(tables[i])
