@@ -7,12 +7,14 @@ repeats; never the best or the last repeat).
 
 from __future__ import annotations
 
+import concurrent.futures as cf
+import multiprocessing as mp
 import os
 import platform
 import statistics
 import time
 
-__all__ = ["median_time", "thread_report", "header"]
+__all__ = ["median_time", "thread_report", "header", "ParallelReference"]
 
 
 def median_time(fn, repeats=5, setup=None):
@@ -47,3 +49,46 @@ def header(title):
     """Print the benchmark title and the thread report."""
     print(title)
     print(thread_report())
+
+
+def _spin(n):
+    """Pure-Python CPU work (no memory traffic, no BLAS): ``n`` loop turns."""
+    acc = 0
+    for i in range(n):
+        acc += i * i % 7
+    return acc
+
+
+class ParallelReference:
+    """What the machine gives two processes at the moment: the speed-up of 2 processes running one
+    unit of pure-Python CPU work each over 1 process running both units in turn.
+
+    On a dedicated 2-core machine this is 2.0; on a virtual machine whose cores the host shares
+    (this project's 2-vCPU machine: 1.5-2.2 from one second to the next) it is the ceiling of any
+    2-worker speed-up measured at the same moment. Benchmarks measure it in the same rounds as
+    their own 1- and 2-worker runs and print both (:meth:`measure` returns one round's ratio).
+    """
+
+    def __init__(self, unit_time=0.1):
+        # one process each (not a 2-process pool): the parallel units surely run on both
+        self.pools = [cf.ProcessPoolExecutor(1, mp_context=mp.get_context("fork")) for _ in range(2)]
+        [p.submit(_spin, 1000).result() for p in self.pools]
+        t0 = time.perf_counter()
+        _spin(200_000)
+        self.n = max(int(200_000 * unit_time / (time.perf_counter() - t0)), 1000)
+
+    def measure(self):
+        """One round: ``(1 process, 2 units) / (2 processes, 1 unit each)`` wall time."""
+        a, b = self.pools
+        t0 = time.perf_counter()
+        a.submit(_spin, self.n).result()
+        a.submit(_spin, self.n).result()
+        one = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        fa, fb = a.submit(_spin, self.n), b.submit(_spin, self.n)
+        fa.result(), fb.result()
+        return one / (time.perf_counter() - t0)
+
+    def close(self):
+        for p in self.pools:
+            p.shutdown()

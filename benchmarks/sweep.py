@@ -6,8 +6,9 @@ The study: speed 40-78 m/s (20 values) x altitude 0-4500 m (10 values), level-fl
 continuation along speed (batches of 10 cases = half a chain), exact linearisation; every case
 committed to an SQLite store.
 
-Timings (medians of ``repeats`` runs, each on a fresh store; the executors' runs interleaved round
-robin so that a change of the machine's load hits them alike):
+Timings (medians of ``repeats`` rounds, each run on a fresh store; in a round every executor runs
+once, in an order rotated from round to round, so that a change of the machine's load hits them
+alike):
 
 * ``warm``: the executor is started and every worker has built the study's model before the timing
   (a run on a throw-away store), so the time is the study alone: what a long study pays per case;
@@ -19,14 +20,21 @@ the speed-up two free cores would allow (the parent commits rows and unpickles r
 ``overhead per case`` = (warm time on 1 worker - warm in-process time) / 200: the cost of a task
 round trip (pickling the batch and its rows, scheduling) spread over its cases, with the same store
 writes on both sides. ``speed-up`` = warm time on 1 worker / warm time on 2 workers of the same
-executor. On a machine shared with other work the speed-up is bounded by the cores actually free:
-the load average is printed before and after, and each line gives the CPU time of a case and the
-share of the wall time the workers spent in cases and really ran on a CPU (a worker that gets half
-a core shows 50 %).
+executor, the median of the per-round ratios (the two runs of a round are seconds apart).
+
+The 2-vCPU virtual machine this project is developed on does not give two processes a constant
+2x: the host shares its cores, and the speed-up of two processes of pure-Python CPU work over one
+(:class:`_common.ParallelReference`, measured in every round next to the study) ranges 1.1-2.1x
+from one round to the next. Both medians are printed: a low study speed-up with a low machine
+figure is the machine, not the pool. On a machine shared with other work the speed-up is bounded by
+the cores actually free: the load average is printed before and after, and each line gives the CPU
+time of a case and the share of the wall time the workers spent in cases and really ran on a CPU (a
+worker that gets half a core shows 50 %).
 
 Run: python benchmarks/sweep.py [repeats] [--no-dask | --dask-only]
 """
 
+import statistics
 import sys
 import tempfile
 import time
@@ -38,7 +46,7 @@ import aerotrim as at
 from aerotrim.studies import Store, Sweep
 from aerotrim.studies.executors import Dask, ProcessPool, Sequential
 
-from _common import header, thread_report
+from _common import ParallelReference, header, thread_report
 
 N_CASES = 200
 
@@ -142,7 +150,7 @@ def store_cost(tmp, n=500):
 
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
-    repeats = int(args[0]) if args else 3
+    repeats = int(args[0]) if args else 15
     use_dask = "--no-dask" not in sys.argv
     header(f"Sweep: {N_CASES} Navion trim + linearise cases (batches of 10, continuation along speed)")
     with tempfile.TemporaryDirectory() as tmp:
@@ -170,6 +178,8 @@ def main():
         if "--dask-only" in sys.argv:
             names = [n for n in names if not n.startswith("process")]
         executors = {}
+        ref = ParallelReference(unit_time=0.1)
+        ceiling = []
         try:
             for n in names:
                 executors[n] = makers[n]()
@@ -179,7 +189,9 @@ def main():
                 order = names[rep % len(names):] + names[:rep % len(names)]
                 for n in order:
                     runs[n].append(timed_run(executors[n], tmp))
+                ceiling.append(ref.measure())
         finally:
+            ref.close()
             for ex in executors.values():
                 ex.close()
         med = {n: median_run(v) for n, v in runs.items()}
@@ -190,16 +202,24 @@ def main():
             parent = cpu if n != "in-process" else cpu - st.case_cpu
             print(f"{n:<16s} warm {t:7.3f} s  {t / N_CASES * 1e3:6.2f} ms/case  {_busy(st, t)} "
                   f"parent cpu {parent / N_CASES * 1e3:.2f} ms/case")
+        c = statistics.median(ceiling)
+        print(f"machine: 2 processes of pure CPU work over 1, in the same {repeats} rounds: median "
+              f"{c:.2f}x (range {min(ceiling):.2f}-{max(ceiling):.2f}x; 2.0x on two free cores)")
         for kind in ("process pool", "dask local"):
             if f"{kind} 1" not in med:
                 continue
             (t1, _, _), (t2, p2, st2) = med[f"{kind} 1"], med[f"{kind} 2"]
+            # paired: the 1- and 2-worker runs of the same round (seconds apart) share the
+            # machine's state; the median of the per-round ratios
+            paired = [a[0] / b[0] for a, b in zip(runs[f"{kind} 1"], runs[f"{kind} 2"])]
+            sp = statistics.median(paired)
             over = (t1 - t_seq) / N_CASES
             w = st2.case_cpu
             bound = 2 * w / (w + p2)      # 2 workers and the parent on 2 free cores
-            print(f"{kind:<13s} speed-up 2 workers / 1: {t1 / t2:.2f}x measured (CPU bound on 2 "
-                  f"free cores {bound:.2f}x); overhead per case vs in-process "
-                  f"{over * 1e3:+.3f} ms ({over / (t_seq / N_CASES) * 100:+.0f} %)")
+            print(f"{kind:<13s} speed-up 2 workers / 1: {sp:.2f}x, median of {repeats} paired rounds "
+                  f"(range {min(paired):.2f}-{max(paired):.2f}x; pure CPU work {c:.2f}x; CPU bound on 2 "
+                  f"free cores {bound:.2f}x); overhead per case vs "
+                  f"in-process {over * 1e3:+.3f} ms ({over / (t_seq / N_CASES) * 100:+.0f} %)")
         for kind, make in (("process pool", lambda: ProcessPool(2)),
                            ("dask local", lambda: Dask(workers=2, local=True))):
             if f"{kind} 2" not in med:
