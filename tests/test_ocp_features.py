@@ -228,3 +228,92 @@ def test_spec_scales_table_sets_the_scales_and_checks_them(load_edited):
     assert ocp.scales["u"] == ocp.scales["w"] == 50.0 and ocp.scales["theta"] == 0.2
     with pytest.raises(InputError, match="zz"):
         load_edited("manoeuvres/navion_pullup", "[rate_bounds]", '[scales]\nzz = 1.0\n\n[rate_bounds]')
+
+
+def test_smooth_control_states_start_at_rest_from_a_trim_and_keep_their_bounds():
+    """derivative_bound (jerk of the Navion's elevator): the augmented states follow the model's
+    states and the rated controls, the rate keeps its rate_bound, the jerk is the decision, and
+    a start from trim (steady) puts the rate and the acceleration at rest."""
+    from aerotrim.ocp.stage import Stage
+    ocp = at.load("manoeuvres/navion_pullup")
+    ocp.derivative_bound("elevator", 3, -5.0, 5.0)
+    assert ocp.control_order("elevator") == 3 and ocp.control_order("aileron") == 0
+    S = Stage(ocp)
+    m = ocp.model
+    assert S.z_names[m.nx:] == ["elevator", "rate of elevator", "acceleration of elevator"]
+    assert S.v_names[0] == "jerk of elevator" and S.v_names[1:] == m.control_names[1:]
+    j = S.z_names.index("rate of elevator")
+    assert (S.z_lower[j], S.z_upper[j]) == ocp.rate_bounds["elevator"]
+    j2 = S.z_names.index("acceleration of elevator")
+    assert np.isinf(S.z_lower[j2]) and np.isinf(S.z_upper[j2])
+    assert (S.v_lower[0], S.v_upper[0]) == (-5.0, 5.0)
+    assert S.z0_lower[j] == S.z0_upper[j] == 0.0 == S.z0_lower[j2] == S.z0_upper[j2]
+    # the chain: d(elevator)/dt = rate, d(rate)/dt = acceleration, d(acceleration)/dt = jerk
+    z = np.arange(S.nz, dtype=float) * 0.01
+    v = np.array([0.7] + [0.0] * (S.nv - 1))
+    zdot = np.array(S.f(z, v, ocp.parameter_values)).ravel()
+    np.testing.assert_allclose(zdot[m.nx:], [z[j], z[j2], 0.7], rtol=0, atol=1e-15)
+
+
+def test_smooth_control_bad_inputs_name_the_field(load_edited):
+    ocp = at.Manoeuvre(double_integrator(), final_time="free")
+    for order in (1, 5, 2.0, True):
+        with pytest.raises(InputError, match="order"):
+            ocp.derivative_bound("a", order, -1.0, 1.0)
+    with pytest.raises(InputError, match="lower < upper"):
+        ocp.derivative_bound("a", 2, 1.0, -1.0)
+    with pytest.raises(InputError, match="control name"):
+        ocp.derivative_bound("x", 2, -1.0, 1.0)
+    # a boundary value of the decision itself (order 2: the acceleration of a is the decision)
+    ocp.derivative_bound("a", 2, -1.0, 1.0)
+    ocp.start({"x": 0.0, "v": 0.0, "acceleration of a": 0.0})
+    ocp.end({"x": 1.0, "v": 0.0})
+    ocp.minimise_time()
+    with pytest.raises(InputError, match="below the control's order"):
+        ocp.solve(at.Collocation(intervals=10))
+    # the spec table: known derivative words only, [lower, upper] pairs
+    with pytest.raises(InputError, match="crackle"):
+        load_edited("manoeuvres/navion_pullup", "[rate_bounds]",
+                    "[derivative_bounds]\nelevator = { crackle = [-1.0, 1.0] }\n\n[rate_bounds]")
+    with pytest.raises(InputError, match="jerk"):
+        load_edited("manoeuvres/navion_pullup", "[rate_bounds]",
+                    "[derivative_bounds]\nelevator = { jerk = 5.0 }\n\n[rate_bounds]")
+    ocp = load_edited("manoeuvres/navion_pullup", "[rate_bounds]",
+                      "[derivative_bounds]\nelevator = { jerk = [-5.0, 5.0] }\n\n[rate_bounds]")
+    assert ocp.derivative_bounds == {"elevator": {3: (-5.0, 5.0)}}
+
+
+def test_warm_start_from_a_solution_with_a_lower_control_order():
+    """A rate-limited solution warm-starts the same manoeuvre with a smooth (jerk-bounded)
+    control: its rate (the old decision) becomes the new rate state, the acceleration starts
+    at 0; the answer is the one a cold start finds."""
+    def problem(order):
+        ocp = rest_to_rest(double_integrator(a_max=math.inf))
+        ocp.rate_bound("a", -2.0, 2.0)
+        if order > 1:
+            ocp.derivative_bound("a", order, -20.0, 20.0)
+            ocp.start({"rate of a": 0.0})
+            ocp.end({"rate of a": 0.0})
+        ocp.bound("a", -1.0, 1.0)
+        ocp.start({"a": 0.0})
+        ocp.end({"a": 0.0})
+        return ocp
+    method = at.Collocation(intervals=40)
+    rated = problem(1).solve(method)
+    cold = problem(2).solve(method)
+    warm = problem(2).solve(method, warm_start=rated)
+    assert warm.final_time == pytest.approx(cold.final_time, rel=1e-6)
+    assert cold.final_time > rated.final_time          # the acceleration limit costs time
+    _, r = warm.sample("rate of a", grid="control")
+    assert np.max(np.abs(r)) <= 2.0 + 1e-6 and abs(r[0]) < 1e-9 and abs(r[-1]) < 1e-9
+
+
+def test_spec_method_ipopt_table_sets_the_default_solver_options(load_edited):
+    """``[method].ipopt``: Ipopt options of the spec's solve (solve(ipopt=...) overrides them);
+    a value that is neither a number nor a string is refused with its field named."""
+    ocp = load_edited("manoeuvres/navion_pullup", "[method]", "[method]\nipopt = { max_iter = 2 }")
+    assert ocp.ipopt_options == {"max_iter": 2}
+    sol = ocp.solve(raise_on_failure=False, verify=False)
+    assert sol.status == "Maximum_Iterations_Exceeded" and sol.iterations <= 2 * 2
+    with pytest.raises(InputError, match=r"\[method\].ipopt.max_iter"):
+        load_edited("manoeuvres/navion_pullup", "[method]", "[method]\nipopt = { max_iter = [2] }")

@@ -89,11 +89,12 @@ _BOUNDARY = dict({k: NUMBER for k in ("speed", "altitude", "climb_angle", "headi
 MANOEUVRE = dict(
     _COMMON, model=STRING, final_time=ANY, time_guess=NUMBER, time_bounds=ARRAY,
     parameters=Free(NUMBER), start=_BOUNDARY, end=_BOUNDARY,
-    bounds=Free(ARRAY_INF), rate_bounds=Free(ARRAY), scales=Free(NUMBER),
+    bounds=Free(ARRAY_INF), rate_bounds=Free(ARRAY), derivative_bounds=Free(ANY),
+    scales=Free(NUMBER),
     waypoint=[{"fraction": NUMBER, "signal": STRING, "lower": NUMBER, "upper": NUMBER}],
     objective={"minimise": STRING, "effort": Free(NUMBER), "rate_effort": Free(NUMBER)},
     method={"type": STRING, "intervals": INTEGER, "degree": INTEGER, "scheme": STRING,
-            "integrator": STRING, "substeps": INTEGER})
+            "integrator": STRING, "substeps": INTEGER, "ipopt": Free(ANY)})
 
 #: kind -> schema of its problem file
 SCHEMAS = {"rigid_aircraft": RIGID_AIRCRAFT, "typical_section": TYPICAL_SECTION,

@@ -30,7 +30,7 @@ def initial_guess(ocp, tr, warm=None):
     u_base = m.control_vector(base=None if trim is None else np.asarray(trim.u, float))
     if trim is None:
         for k, v in ocp.initial_values.items():
-            if not k.startswith("control:"):
+            if k in m.state_names:
                 x_base[m.state_index(k)] = v
     for i, c in enumerate(m.controls):
         lo, hi = ocp.control_bounds.get(c.name, (c.lower, c.upper))
@@ -40,6 +40,9 @@ def initial_guess(ocp, tr, warm=None):
     z_funcs, v_funcs = [], []
     for name in S.z_names:
         j = len(z_funcs)
+        if j >= S.nx + len(S.rated):      # a derivative of a smooth control: at rest
+            z_funcs.append(ocp.guesses.get(name, lambda s: np.zeros_like(s)))
+            continue
         base = x_base[j] if j < S.nx else u_base[m.control_index(name)]
         a, b = S.z0_lower[j], S.zN_lower[j]
         if (S.z0_lower[j] == S.z0_upper[j] and S.zN_lower[j] == S.zN_upper[j] and a != b
@@ -52,7 +55,7 @@ def initial_guess(ocp, tr, warm=None):
     for i, name in enumerate(m.control_names):
         if i in S.rated:
             g = ocp.guesses.get(name)
-            if g is None:
+            if g is None or S.order[i] > 1:     # higher derivatives of a guess: start at rest
                 v_funcs.append(lambda s: np.zeros_like(s))
             else:   # slope of the guessed control history
                 v_funcs.append(lambda s, g=g: (g(np.minimum(s + 1e-3, 1)) - g(np.maximum(s - 1e-3, 0)))

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..errors import InputError, UnknownNameError
 from .constraints import Bounded, split_constraint
+from .stage import split_derivative
 
 __all__ = ["Manoeuvre"]
 
@@ -73,6 +74,7 @@ class Manoeuvre:
         self.name = f"{model.name}_manoeuvre"
         self.description = ""
         self.method = None            # default discretisation (set by problem files)
+        self.ipopt_options = {}       # default Ipopt options of solve() (problem files' [method].ipopt)
         if final_time == "free":
             self.free_time = True
             self.fixed_final_time = None
@@ -103,6 +105,7 @@ class Manoeuvre:
         self.state_bounds = {}        # name -> (lower, upper)
         self.control_bounds = {}
         self.rate_bounds = {}         # control name -> (lower, upper) in unit/s
+        self.derivative_bounds = {}   # control name -> {order >= 2: (lower, upper) in unit/s^order}
         self.paths = []               # Bounded in user symbols
         self.initial_values = {}      # name -> value (states, rate-limited controls)
         self.initial_constraints = []
@@ -144,11 +147,21 @@ class Manoeuvre:
         return self._u[self.model.control_index(name)]
 
     def rate(self, name):
-        """Expression of ``d control / dt`` (only for controls with a :meth:`rate_bound`)."""
+        """Expression of ``d control / dt`` (only for controls with a :meth:`rate_bound` or a
+        :meth:`derivative_bound`)."""
         self.model.control_index(name)
-        if name not in self.rate_bounds:
-            raise InputError("rate of control", name, "a control given a rate_bound() first")
+        if self.control_order(name) == 0:
+            raise InputError("rate of control", name,
+                             "a control given a rate_bound() or derivative_bound() first")
         return self._udot[self.model.control_index(name)]
+
+    def control_order(self, name):
+        """How many times control ``name`` is integrated: 0 for a piecewise-constant control, 1
+        for a rate-limited one (its rate is the decision), k for one with a
+        :meth:`derivative_bound` of order k (its k-th derivative is the decision, so the
+        control is k - 1 times continuously differentiable)."""
+        orders = self.derivative_bounds.get(name, {})
+        return max(orders) if orders else int(name in self.rate_bounds)
 
     def parameter(self, name):
         """Expression of parameter ``name`` (fixed at its value during the solve)."""
@@ -268,6 +281,32 @@ class Manoeuvre:
         self.rate_bounds[name] = (lo, hi)
         self._changed()
 
+    def derivative_bound(self, name, order, lower, upper):
+        """Bound the ``order``-th time derivative of control ``name`` (unit/s^order), order 2-4
+        (acceleration, jerk, snap; order 1 is :meth:`rate_bound`).
+
+        The highest order bounded is the control's decision, piecewise constant over each
+        interval: with order k the control and its first k - 1 derivatives are augmented states
+        (``rate of``, ``acceleration of``, ``jerk of`` the control), the control is k - 1 times
+        continuously differentiable and starts at rest (every derivative zero) when the
+        manoeuvre starts from a trim. A smooth control does not excite the structural modes
+        that the kinks of a rate-limited (piecewise-linear) one do: what lets a coarse
+        collocation mesh of a flexible aircraft agree with the re-simulation of its controls.
+        A lower order without its own bound is unbounded (the rate keeps its
+        :meth:`rate_bound`).
+        """
+        self.model.control_index(name)
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 2 <= order <= 4:
+            raise InputError(f"derivative_bound({name!r}) order", order,
+                             "2 (acceleration), 3 (jerk) or 4 (snap); the rate is rate_bound()")
+        lo = _finite_or_inf(lower, f"derivative_bound({name!r}, {order}) lower")
+        hi = _finite_or_inf(upper, f"derivative_bound({name!r}, {order}) upper")
+        if lo is None or hi is None or not lo < hi:
+            raise InputError(f"derivative_bound({name!r}, {order})", (lower, upper),
+                             "finite lower < upper")
+        self.derivative_bounds.setdefault(name, {})[int(order)] = (lo, hi)
+        self._changed()
+
     def path(self, constraint, lower=None, upper=None, label=None):
         """Impose a path constraint over the whole manoeuvre.
 
@@ -287,7 +326,9 @@ class Manoeuvre:
         what : TrimResult, dict or casadi comparison
             A :class:`~aerotrim.TrimResult` fixes every state (and the controls that have rate
             limits) to the trim, uses its parameters and makes it the default initial guess. A
-            dict ``{"theta": 0.05, ...}`` fixes those states. A comparison is imposed at t = 0.
+            dict ``{"theta": 0.05, ...}`` fixes those states (and rate-limited controls, and
+            the derivatives of smooth ones: ``{"rate of a": 0.0}``). A comparison is imposed at
+            t = 0.
         exclude : iterable of str
             State names left free when starting from a trim.
         """
@@ -302,15 +343,22 @@ class Manoeuvre:
             self.start_trim = what
         elif isinstance(what, dict):
             for k, v in what.items():
-                if k in self.model.control_names:
-                    self.initial_values["control:" + k] = float(v)
-                else:
-                    self.model.state_index(k)
-                    self.initial_values[k] = float(v)
+                self.initial_values[self._boundary_key(k)] = float(v)
         else:
             self.initial_constraints += split_constraint(
                 what, f"initial condition {len(self.initial_constraints)}")
         self._changed()
+
+    def _boundary_key(self, name):
+        """Key of a boundary value: a state, ``control:NAME``, or a control derivative
+        (``"rate of flap"``: a state of a smooth control, checked when the stage is built)."""
+        if name in self.model.control_names:
+            return "control:" + name
+        order, base = split_derivative(name)
+        if order and base in self.model.control_names:
+            return name
+        self.model.state_index(name)
+        return name
 
     def end(self, what, exclude=None):
         """Terminal condition: a flight condition to end in trim, a trim, a dict or a comparison.
@@ -321,7 +369,8 @@ class Manoeuvre:
             A condition object (``at.LevelFlight(...)``, ``at.Turn(...)``) imposes its trim
             equations at t = T (the aircraft is in that trim at the end, with the control values
             it holds there) and its fixed states (altitude, heading) unless excluded. A
-            TrimResult or dict fixes the final state values. A comparison is imposed at t = T.
+            TrimResult or dict fixes the final state values (a dict as in :meth:`start`). A
+            comparison is imposed at t = T.
         exclude : iterable of str, optional
             State names whose fixed values are not imposed (e.g. ``("psi", "altitude")``). By
             default the horizontal position (``north``, ``east``) is free at the end: where the
@@ -342,11 +391,7 @@ class Manoeuvre:
                     self.final_values[name] = float(val)
         elif isinstance(what, dict):
             for k, v in what.items():
-                if k in self.model.control_names:
-                    self.final_values["control:" + k] = float(v)
-                else:
-                    self.model.state_index(k)
-                    self.final_values[k] = float(v)
+                self.final_values[self._boundary_key(k)] = float(v)
         else:
             self.final_constraints += split_constraint(
                 what, f"terminal condition {len(self.final_constraints)}")
@@ -508,7 +553,8 @@ class Manoeuvre:
             A previous solution: with the same discretisation its primal and dual values start
             Ipopt (``warm_start_init_point``); otherwise its trajectories are the initial guess.
         ipopt : dict, optional
-            Extra Ipopt options (``{"max_iter": 200}``).
+            Extra Ipopt options (``{"max_iter": 200}``), over the manoeuvre's ``ipopt_options``
+            (a problem file's ``[method].ipopt`` table).
         verify : bool
             Re-simulate the optimal controls with CVODES and report the largest state defect.
         raise_on_failure : bool
@@ -522,10 +568,11 @@ class Manoeuvre:
         from .methods import Collocation
         from .transcription import solve
         method = method or self.method or Collocation(intervals=50)
-        return solve(self, method, warm_start=warm_start, ipopt=ipopt, verify=verify,
+        ipopt = {**self.ipopt_options, **(ipopt or {})}
+        return solve(self, method, warm_start=warm_start, ipopt=ipopt or None, verify=verify,
                      raise_on_failure=raise_on_failure)
 
     def __repr__(self):
         T = "free" if self.free_time else f"{self.fixed_final_time:g} s"
         return (f"Manoeuvre({self.model.name!r}, final_time={T}, {len(self.paths)} path constraints, "
-                f"{len(self.rate_bounds)} rate limits)")
+                f"{len(set(self.rate_bounds) | set(self.derivative_bounds))} rate limits)")

@@ -8,6 +8,7 @@ from ..results import Record
 from ..errors import InputError
 from .methods import lagrange_basis
 from .simulate import PiecewiseSimulator
+from .stage import split_derivative
 
 __all__ = ["ManoeuvreSolution"]
 
@@ -89,9 +90,18 @@ class ManoeuvreSolution(Record):
         return self.V[:, np.atleast_1d(k)]
 
     def _z_at(self, t, names):
+        """States ``names`` of another stage at times t (a warm start): a derivative of a control
+        that was this solution's decision comes from the decisions, one it did not have is 0."""
         Z = self._z_dense(t)
-        return np.array([Z[self.stage.z_names.index(n)] for n in names]) if list(names) != \
-            self.stage.z_names else Z
+        if list(names) == self.stage.z_names:
+            return Z
+        out = np.zeros((len(names), Z.shape[1]))
+        for i, n in enumerate(names):
+            if n in self.stage.z_names:
+                out[i] = Z[self.stage.z_names.index(n)]
+            elif n in self.stage.v_names:
+                out[i] = self._v_dense(t)[self.stage.v_names.index(n)]
+        return out
 
     def _v_at(self, t, v_names, control_names):
         V = self._v_dense(t)
@@ -101,10 +111,10 @@ class ManoeuvreSolution(Record):
         for i, n in enumerate(v_names):
             if n in self.stage.v_names:
                 out[i] = V[self.stage.v_names.index(n)]
-            elif n.startswith("rate of "):
-                out[i] = 0.0
-            else:   # a control that was rate-limited before: take its state
+            elif n in self.stage.z_names:   # a control or derivative that is a state here
                 out[i] = self._z_dense(t)[self.stage.z_names.index(n)]
+            else:                           # a derivative this solution did not have
+                out[i] = 0.0
         return out
 
     # ------------------------------------------------------------------ sampling
@@ -114,7 +124,8 @@ class ManoeuvreSolution(Record):
         Parameters
         ----------
         name : str
-            A state, control or output name of the model, or ``"rate of <control>"``.
+            A state, control or output name of the model, or a derivative of a rate-limited or
+            smooth control (``"rate of <control>"``, ``"jerk of <control>"``).
         grid : {"control", "fine", "simulation"}
             ``"control"``: the N + 1 interval boundaries (controls piecewise constant, the last
             value repeated); ``"fine"``: ``refine`` points per interval using the method's own
@@ -233,8 +244,7 @@ class ManoeuvreSolution(Record):
             t, y = self.sample(name, grid="fine", refine=refine)
             is_control = name in self.stage.v_names and name not in self.stage.z_names
             ax.step(t, y, where="post") if is_control else ax.plot(t, y)
-            unit = self.model.signal(name[8:] if name.startswith("rate of ") else name).unit
-            unit = unit + "/s" if name.startswith("rate of ") else unit
+            unit = _unit(self.model, name)
             ax.set_ylabel(f"{name} [{unit}]", fontsize=8)
             ax.grid(True, alpha=0.3)
         for ax in axes.ravel()[len(names):]:
@@ -256,8 +266,7 @@ class ManoeuvreSolution(Record):
                  f"  {'signal':<18s} {'start':>12s} {'end':>12s} {'min':>12s} {'max':>12s}  unit"]
         for name in self.stage.z_names + [n for n in self.stage.v_names if n not in self.stage.z_names]:
             _, y = self.sample(name)
-            base = name[8:] if name.startswith("rate of ") else name
-            unit = self.model.signal(base).unit + ("/s" if base != name else "")
+            unit = _unit(self.model, name)
             lines.append(f"  {name:<18s} {y[0]:12.6g} {y[-1]:12.6g} {y.min():12.6g} {y.max():12.6g}  {unit}")
         return "\n".join(lines)
 
@@ -265,3 +274,10 @@ class ManoeuvreSolution(Record):
         return (f"ManoeuvreSolution({self.status}, T = {self.final_time:.4f} s, objective = "
                 f"{self.objective:.6g}, {self.iterations} iterations, "
                 f"{self.stats['solve_time']:.2f} s, max defect {self.max_defect:.2e})")
+
+
+def _unit(model, name):
+    """Unit of a signal or of a control's derivative (``"rate of flap"``: rad/s)."""
+    order, base = split_derivative(name)
+    unit = model.signal(base).unit
+    return unit if order == 0 else unit + ("/s" if order == 1 else f"/s^{order}")

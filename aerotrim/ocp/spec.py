@@ -26,6 +26,8 @@ the discretisation::
     load_factor = [0.0, 3.5]
     [rate_bounds]                # controls: [lower, upper] in unit/s
     elevator = [-1.0, 1.0]
+    [derivative_bounds]          # optional, smooth controls: unit/s^2 (acceleration), /s^3
+    elevator = { jerk = [-5.0, 5.0] }   # (jerk), /s^4 (snap); the highest one is the decision
     [scales]                     # optional: typical magnitudes (NLP scaling, defect units)
     "*_ext" = 2e-7               # a state or control name, or a pattern over them
     [[waypoint]]                 # a constraint at t = fraction T
@@ -110,6 +112,7 @@ def method_from_table(table, where="[method]"):
     if isinstance(intervals, bool) or not isinstance(intervals, int) or not 1 <= intervals <= 100000:
         raise InputError(f"{where}.intervals", intervals, "an integer from 1 to 100000")
     own = {"collocation": ("degree", "scheme"), "multiple_shooting": ("integrator", "substeps")}
+    table = {k: v for k, v in table.items() if k != "ipopt"}     # solver options: see ipopt_from_table
     if kind not in own:
         raise InputError(f"{where}.type", kind, "'collocation' or 'multiple_shooting'")
     for key in table:
@@ -122,6 +125,18 @@ def method_from_table(table, where="[method]"):
                            scheme=table.get("scheme", "radau"))
     return MultipleShooting(intervals=intervals, integrator=table.get("integrator", "rk4"),
                             substeps=table.get("substeps", 1))
+
+
+def ipopt_from_table(table, where="[method]"):
+    """Ipopt options of a spec's ``[method].ipopt`` table (numbers and strings; Ipopt itself
+    rejects an unknown option name, and the solve then fails with status Invalid_Option)."""
+    opts = table.get("ipopt", {})
+    if not isinstance(opts, dict):
+        raise InputError(f"{where}.ipopt", opts, "a table of Ipopt options, e.g. { acceptable_tol = 1e-4 }")
+    for key, value in opts.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise InputError(f"{where}.ipopt.{key}", value, "a number or a string")
+    return dict(opts)
 
 
 def _pair(value, field):
@@ -184,6 +199,15 @@ def from_problem(data):
         ocp.bound(name, *_pair(pair, f"[bounds].{name}"))
     for name, pair in section(data, "rate_bounds", required=False).items():
         ocp.rate_bound(name, *_pair(pair, f"[rate_bounds].{name}"))
+    orders = {"acceleration": 2, "jerk": 3, "snap": 4}
+    for name, table in section(data, "derivative_bounds", required=False).items():
+        field = f"{_where(data, 'derivative_bounds')}.{name}"
+        if not isinstance(table, dict) or not table:
+            raise InputError(field, table, "a table of acceleration / jerk / snap = [lower, upper]")
+        for key, pair in table.items():
+            if key not in orders:
+                raise UnknownNameError(field, key, list(orders), "derivative")
+            ocp.derivative_bound(name, orders[key], *_pair(pair, f"{field}.{key}"))
     for i, wp in enumerate(data.get("waypoint", [])):
         where = f"[[waypoint]] {i}"
         if not isinstance(wp, dict) or not isinstance(wp.get("signal"), str):
@@ -203,5 +227,7 @@ def from_problem(data):
         if effort is not None and not isinstance(effort, dict):
             raise InputError("[objective].effort", effort, "a table control = weight")
         ocp.minimise_effort(weights=effort or ({} if rate_effort else None), rates=rate_effort)
-    ocp.method = method_from_table(section(data, "method", required=False), _where(data, "method"))
+    method = section(data, "method", required=False)
+    ocp.method = method_from_table(method, _where(data, "method"))
+    ocp.ipopt_options = ipopt_from_table(method, _where(data, "method"))
     return ocp
