@@ -30,7 +30,25 @@ of the climb at N = 40, degree 7 (17 000 variables) takes 11.5 s (derivatives 7 
 METIS 3 s), and it grows linearly in N: N = 320 at degree 9 would cost about 2 minutes per
 iteration on this machine.
 
-Run: python benchmarks/helios_climb_mesh.py [N ...]
+With smooth controls (``derivative_bound``: the snap, the fourth derivative, is the decision and
+the control is three times continuously differentiable, at rest at the start) the same model is
+resolved by far coarser meshes: ``--smooth`` integrates the fastest full-throttle ramp such a
+control makes (0.37 to 1 in eight equal pieces of snap +-, one or more intervals each; T as
+above) exactly and by collocation. Measured:
+
+    N   d  ramp    elastic   rest
+   20   5  15.3 s  2.8e-5   1.8e-7
+   20   7  15.3 s  1.2e-6   1.4e-8
+   20   8  15.3 s  1.7e-7   4.5e-9
+   20   9  15.3 s  6.7e-8   5.1e-10
+   30   7  10.2 s  4.6e-7   1.8e-8
+   40   7   7.6 s  4.1e-7   6.3e-9
+
+The kinks of a piecewise-linear control excite every mode at every node; a snap-bang ramp ends
+with its rate, acceleration and jerk at zero, and the modes follow it quasi-statically. Hence the
+spec's snap bounds and its N = 20 at degree 9.
+
+Run: python benchmarks/helios_climb_mesh.py [N,d ...] [--smooth]
 """
 
 from __future__ import annotations
@@ -56,6 +74,7 @@ def linearised_stage():
     """Scaled (A, B) of the climb's transcription dynamics at the start trim, the state names and
     the columns of B that drive the flap and throttle rates."""
     ocp = at.load("manoeuvres/helios_climb")
+    ocp.derivative_bounds.clear()          # flap and throttle rate-limited: their rates drive B
     S = Stage(ocp)
     trim = ocp.start_trim
     x0, u0 = np.asarray(trim.x, float), np.asarray(trim.u, float)
@@ -102,23 +121,72 @@ def node_errors(A, B, N, d, T=T_SOLVED):
     return err
 
 
-def main(meshes):
+def snap_ramp(N, T=T_SOLVED, rise=THROTTLE[1] - THROTTLE[0]):
+    """Throttle snap per interval (N,) of the fastest ramp a snap-limited control makes on N
+    intervals of a climb of T s: eight equal pieces (+ - - + - + + -) of ``N // 20`` intervals
+    each, scaled to the rise; the ramp time (s)."""
+    per = max(N // 20, 1)
+    pattern = np.repeat([1.0, -1.0, -1.0, 1.0, -1.0, 1.0, 1.0, -1.0], per)
+    tau = pattern.size * T / N
+    w = np.zeros(N)
+    w[:pattern.size] = pattern * rise * 512.0 / tau ** 4      # rise = snap tau^4 / 512
+    return w, tau
+
+
+def smooth_node_errors(A, B, N, d, T=T_SOLVED):
+    """Node errors (units of the scales) of the snap ramp of :func:`snap_ramp`, the throttle a
+    chain of four integrators (rate, acceleration, jerk, then the snap decision)."""
+    n = A.shape[0]
+    Aa = np.zeros((n + 3, n + 3))
+    Aa[:n, :n] = A
+    Aa[:n, n] = B[:, 1]                    # the throttle's rate drives the model
+    Aa[n, n + 1] = Aa[n + 1, n + 2] = 1.0
+    Ba = np.zeros((n + 3, 2))
+    Ba[n + 2, 1] = 1.0
+    w, tau = snap_ramp(N, T)
+    h = T / N
+    E = sl.expm(np.block([[Aa, Ba], [np.zeros((2, n + 5))]]) * h)
+    Phi, Gam = E[:n + 3, :n + 3], E[:n + 3, n + 3:]
+    D = radau_derivative_matrix(d)
+    na = n + 3
+    lu = sl.lu_factor(np.kron(D[:, 1:], np.eye(na)) - h * np.kron(np.eye(d), Aa))
+    ze, zc = np.zeros(na), np.zeros(na)
+    err = np.zeros(n)
+    for k in range(N):
+        u = np.array([0.0, w[k]])
+        ze = Phi @ ze + Gam @ u
+        zc = sl.lu_solve(lu, -np.kron(D[:, :1], np.eye(na)) @ zc + h * np.tile(Ba @ u, d))[-na:]
+        err = np.maximum(err, np.abs(ze - zc)[:n])
+    return err, tau
+
+
+def main(meshes, smooth=False):
     header("Helios climb: re-simulation defect of a collocation mesh, linearised model")
     A, B, names, _ = linearised_stage()
     elastic = np.array(["_e" in nm for nm in names])
     print(f"{A.shape[0]} states ({elastic.sum()} elastic); the defect target is 1e-6 of the scale")
     print(f"{'N':>5s} {'d':>2s} {'NLP variables':>14s} {'elastic':>9s} {'rigid, controls':>16s}  worst state")
+    if smooth:
+        print("smooth throttle (snap decision): the fastest snap-bang ramp 0.37 -> 1 on the mesh")
     for N, d in meshes:
-        err = node_errors(A, B, N, d)
+        if smooth:
+            err, tau = smooth_node_errors(A, B, N, d)
+        else:
+            err, tau = node_errors(A, B, N, d), None
         j = int(np.argmax(err))
+        ramp = f"  ramp {tau:5.1f} s" if smooth else ""
         print(f"{N:5d} {d:2d} {N * (d + 1) * A.shape[0]:14d} {err[elastic].max():9.2e} "
-              f"{err[~elastic].max():16.2e}  {names[j]}")
+              f"{err[~elastic].max():16.2e}  {names[j]}{ramp}")
 
 
 if __name__ == "__main__":
-    if len(sys.argv) > 1:
-        meshes = [tuple(int(a) for a in s.split(",")) for s in sys.argv[1:]]
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    smooth = "--smooth" in sys.argv
+    if args:
+        meshes = [tuple(int(a) for a in s.split(",")) for s in args]
+    elif smooth:
+        meshes = [(20, 5), (20, 7), (20, 8), (20, 9), (40, 5), (40, 7), (80, 5)]
     else:
         meshes = [(20, 5), (40, 5), (80, 5), (160, 5), (320, 5), (640, 5),
                   (40, 7), (80, 7), (160, 7), (320, 7), (80, 9), (160, 9)]
-    main(meshes)
+    main(meshes, smooth)

@@ -9,9 +9,9 @@ dynamics need an MX linear solve, its residual is SX), no aircraft-specific bran
 that makes the tip-deflection bound the binding one is checked by trims: thrust bends the wing up,
 so a steady full-throttle climb at the start speed exceeds the bound that the level-flight start
 respects. Excess power gives the minimum time (20 m of potential energy, same speed at start and
-end): 37.3 s. The collocation solve (the spec's N = 20, degree 5: about 2 minutes on one core,
-most of it building the derivatives) must respect it, fly at full throttle with the tip bound
-active, and end level at 20 m.
+end): 37.3 s. The collocation solve (the spec's N = 20, degree 9, smooth flap and throttle: about
+12 minutes on one core) must respect it, fly at full throttle with the tip bound active, end level
+at 20 m, and agree with the re-simulation of its controls to 1e-6 of the state scales.
 """
 
 import numpy as np
@@ -65,7 +65,11 @@ def test_helios_climb_spec_loads_the_flexible_aircraft_with_its_model_options(cl
     assert sorted((f, b.lower, b.upper) for f, b in ocp.waypoints) == [(1.0, 0.0, 0.0),
                                                                       (1.0, SPEED, SPEED)]
     assert ocp.free_time and ocp.time_weight == 1.0
-    assert ocp.method.kind == "collocation" and ocp.method.degree == 5
+    assert ocp.method.kind == "collocation" and ocp.method.degree == 9
+    # smooth flap and throttle (snap the decision), aileron and differential thrust held at 0
+    assert ocp.control_order("flap") == ocp.control_order("throttle") == 4
+    assert ocp.control_bounds["aileron"] == ocp.control_bounds["yaw"] == (0.0, 0.0)
+    assert ocp.ipopt_options == {"mumps_pivtol": 1e-2}
 
 
 def test_helios_climb_goes_through_the_generic_sx_stage(climb):
@@ -80,8 +84,9 @@ def test_helios_climb_goes_through_the_generic_sx_stage(climb):
     F = ocp.method.interval_function(S, implicit=True)
     assert F.is_a("SXFunction")
     # the tip bound as a path constraint: at the start trim it holds with margin
-    g = np.array(S.path(0.0, np.concatenate([ocp.start_trim.x, ocp.start_trim.u[[0, 2]]]),
-                        np.zeros(S.nv), ocp.parameter_values, 40.0)).ravel()
+    assert S.z_names[S.nx:S.nx + 2] == ["flap", "throttle"]
+    z = np.concatenate([ocp.start_trim.x, ocp.start_trim.u[[0, 2]], np.zeros(S.nz - S.nx - 2)])
+    g = np.array(S.path(0.0, z, np.zeros(S.nv), ocp.parameter_values, 40.0)).ravel()
     tip = g[ocp.paths.index(_tip_bound(ocp))]
     assert tip == pytest.approx(ocp.start_trim.outputs["tip_deflection"], abs=1e-12)
     assert tip < _tip_bound(ocp).upper - 0.05
@@ -130,25 +135,54 @@ def test_excess_power_gives_the_minimum_time_a_solve_must_respect(climb):
     assert ocp.time_bounds[0] < GAIN / best
 
 
-def test_helios_climb_solves_above_the_excess_power_minimum_with_the_tip_bound_active(climb):
-    """The spec's collocation solve (N = 20, degree 5). The optimum flies the physics of the
-    steady climbs: full throttle, slower than the start (about 11-11.5 m/s, where full throttle
-    keeps the tip within its bound), the tip bound active, and it takes a little longer than the
-    37.3 s of a steady climb because it must first slow down and finally level off and speed up
-    again. The iteration count guards the MUMPS settings for large interval blocks (METIS, pivot
-    tolerance 1e-4: 21 iterations; with Ipopt's 1e-6 the ill-conditioned KKT systems took 33
-    iterations with AMD and 187, to a spurious 30 s optimum, with METIS)."""
-    ocp = climb
-    sol = ocp.solve(verify=False)
-    assert ocp.method.intervals == 20 and ocp.method.degree == 5
-    assert sol.success and sol.stats["iterations"] < 40
-    assert 37.3 < sol.final_time < 39.0                            # s (38.19 s)
+@pytest.fixture(scope="module")
+def solved(climb):
+    """The spec's collocation solve (N = 20, degree 9) and its CVODES re-simulation: about 3
+    minutes of build, 6 of Ipopt and 1.5 of re-simulation on one core of the 2-core machine."""
+    return climb.solve(verify=True)
+
+
+def test_helios_climb_solves_above_the_excess_power_minimum_with_the_tip_bound_active(climb, solved):
+    """The optimum flies the physics of the steady climbs: full throttle, slower than the start
+    (about 11.1-11.6 m/s, where full throttle keeps the tip within its bound), the tip bound
+    active, and it takes longer than the 37.3 s of a steady climb because it must first slow down
+    and finally level off and speed up again (a zoom to 20.16 m at 10.1 m/s, then down to 20 m at
+    the start speed), and because the snap-limited throttle needs 8 s from the trim setting to
+    full throttle (T = 41.83 s measured, 34 Ipopt iterations)."""
+    ocp, sol = climb, solved
+    assert ocp.method.intervals == 20 and ocp.method.degree == 9
+    assert sol.status == "Solve_Succeeded" and sol.stats["iterations"] < 60
+    assert 37.3 < sol.final_time < 43.0                            # s (41.83 s)
     _, tip = sol.sample("tip_deflection", grid="control")
     assert tip.max() == pytest.approx(_tip_bound(ocp).upper, abs=0.01)    # m: the bound binds
     assert tip.max() <= _tip_bound(ocp).upper + 1e-6
     _, thr = sol.sample("throttle", grid="control")
     assert np.mean(thr > 0.999) > 0.6                               # full throttle most of the way
     _, speed = sol.sample("airspeed")
-    assert 10.5 < speed.min() < 11.7 and speed[-1] == pytest.approx(SPEED, abs=1e-6)
+    assert 10.0 <= speed.min() < 11.7 and speed[-1] == pytest.approx(SPEED, abs=1e-6)
+    _, t_speed = sol.sample("airspeed", grid="control")
+    assert 11.0 < np.median(t_speed) < 11.7                         # m/s: the climb itself
     assert sol.value("altitude") == pytest.approx(GAIN, abs=1e-6)
     assert abs(sol.value("gamma")) < 1e-6 and abs(sol.value("q")) < 1e-6
+    # smooth commands: they start at rest from the trim and the symmetric controls stay 0
+    for name in ("flap", "throttle"):
+        for word in ("rate", "acceleration", "jerk"):
+            assert sol.value(f"{word} of {name}", at="start") == 0.0
+    assert np.all(sol.sample("aileron")[1] == 0.0) and np.all(sol.sample("yaw")[1] == 0.0)
+
+
+def test_helios_climb_resimulation_defect_is_below_1e_6_of_the_state_scales(climb, solved):
+    """Issue 11: the optimal flap and throttle (C3, their snap piecewise constant) integrated by
+    CVODES from the start trim through all 20 intervals without resets reproduce the collocation
+    states at every node to 1e-6 of each state's scale ([scales]: 2e-6 1/s for the extension
+    rates, 6e-4 1/(m s) for the twist rates, the model's own for the rigid body). With the
+    piecewise-linear (rate-limited) commands of the same spec the defect was 0.5 at N = 20,
+    degree 5, and the linearised model needs N = 640 for 5e-6 (benchmarks/helios_climb_mesh.py);
+    the kinks of such commands excite every structural mode at every node."""
+    sol = solved
+    v = sol.verification
+    assert sol.max_defect <= 1e-6, (sol.max_defect, v["worst_state"])    # 7.3e-7 measured
+    # between the collocation points (10 samples per interval of the re-simulation) the tip
+    # bound and the throttle's upper bound hold to 1 mm and 1e-3 of full throttle
+    assert v["path_violation"] < 1e-3          # m
+    assert v["bound_violation"] < 1e-3
