@@ -33,6 +33,7 @@ N, expand = int(sys.argv[1]), sys.argv[2] == "1"
 if expand:
     transcription._EXPAND_LIMIT = float("inf")
 ocp = at.load("manoeuvres/helios_climb")
+ocp.derivative_bounds.clear()       # as measured: rate-limited flap and throttle
 t0 = time.perf_counter()
 tr = transcription.Transcription(ocp, at.Collocation(intervals=N, degree=5, scheme="radau"))
 tr.solver({"print_level": 0, "sb": "yes"})

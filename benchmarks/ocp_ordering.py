@@ -10,7 +10,8 @@ pivot tolerance 1e-4 for blocks above 100. This script compares three settings,
 * ``METIS 1e-4``: ``mumps_pivot_order = 5``, ``mumps_pivtol = 1e-4``,
 
 on the Navion pull-up (13 states, degree 3: block 52; N = 200, full solves) and on the flexible
-Helios climb (63 states with the rate-limited flap and throttle, degree 5: block 378; N = 10).
+Helios climb (63 states with the rate-limited flap and throttle, degree 5: block 378; N = 10; the
+spec's smooth commands and its own Ipopt options are cleared, see :func:`load`).
 For Helios the time per iteration is taken from the first 6 iterations (medians of ``repeats``
 runs) and the whole solve is run once per setting, because the setting changes Ipopt's path on
 these ill-conditioned KKT systems: its iterations and optimum are printed. Same NLP, same start,
@@ -55,9 +56,18 @@ def _linear_solver_wall(log):
     return float(m.group(1)) if m else float("nan")
 
 
+def load(spec):
+    """The spec as these figures were measured: the Helios climb with rate-limited flap and
+    throttle (its smooth commands, [derivative_bounds], and its own [method].ipopt cleared)."""
+    ocp = at.load(spec)
+    ocp.derivative_bounds.clear()
+    ocp.ipopt_options = {}
+    return ocp
+
+
 def measure(spec, method, setting, max_iter=None):
     """(linear-solver wall time, solve wall time, iterations, final time) of one solve."""
-    ocp = at.load(spec)
+    ocp = load(spec)
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "ipopt.out")
         opts = dict(setting, print_timing_statistics="yes", output_file=path, file_print_level=3)
@@ -71,7 +81,7 @@ def measure(spec, method, setting, max_iter=None):
 
 
 def default_name(spec, method):
-    block = Stage(at.load(spec)).nz * (method.degree + 1)
+    block = Stage(load(spec)).nz * (method.degree + 1)
     chosen = mumps_options(block)
     name = next(k for k, v in SETTINGS.items()
                 if all(chosen.get(o, 1e-6 if o == "mumps_pivtol" else None) == x for o, x in v.items()))
