@@ -85,13 +85,16 @@ def test_non_uniform_gust_on_the_right_wing(helios, trims):
 def test_small_gust_nonlinear_equals_linearised(helios, trims):
     """Seed 001 / issue 11: with a 0.01 m/s gust (uniform vertical 1-cosine, 1 s) the nonlinear
     response at 227 kg equals the exact linearisation's (scipy lsim of A, Bw, C, Dw) within 1 % of
-    its peak, for the angle of attack, pitch angle, tip deflection and load factor."""
+    its peak, for the angle of attack, pitch angle, tip deflection and load factor. Implicit
+    mid-point steps of 5 ms: with 10 ms the load factor (an acceleration, which sees the fast
+    elastic content) differs by 1.04 % of its 2.4e-3 peak (0.77 % at 5 ms; alpha, theta and the
+    tip 0.1-0.2 % either way; measured 2026-12-22 with casadi 3.8.2)."""
     import casadi as ca
     from scipy.signal import StateSpace, lsim
     op = trims[-1]
     amp, tg = 0.01, 1.0
     gust = lambda t: ca.if_else(t < tg, -0.5 * amp * (1 - ca.cos(2 * np.pi * t / tg)), 0.0)
-    sim = at.simulate(helios, op, 3.0, points=151, method="midpoint", dt=0.01,
+    sim = at.simulate(helios, op, 3.0, points=151, method="midpoint", dt=0.005,
                       disturbances={"wind_down": gust})
     lin = at.linearize(helios, op)
     t = sim.t
