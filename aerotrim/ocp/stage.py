@@ -5,9 +5,9 @@ Rate-limited and smooth controls become states: the transcription sees states
 ``v_i = u_i`` for a free control, ``v_i = du_i/dt`` for a rate-limited one and
 ``v_i = d^k u_i / dt^k`` for one of order k (:meth:`Manoeuvre.derivative_bound`), whose
 derivatives 1 .. k - 1 are the states ``rate of u_i``, ``acceleration of u_i``, ``jerk of u_i``
-(a chain of integrators after the model's states and the rated controls). Every user expression (paths, objectives, boundary
-conditions) is written in the manoeuvre's symbols ``(t, x, u, udot, p, T)`` and composed here
-into functions of ``(t, z, v, p, T)``.
+(a chain of integrators after the model's states and the rated controls). Every user expression
+(paths, objectives, boundary conditions) is written in the manoeuvre's symbols
+``(t, x, u, udot, p, T)`` and composed here into functions of ``(t, z, v, p, T)``.
 """
 
 from __future__ import annotations
