@@ -168,6 +168,11 @@ def _forget_kept_models():
     ('"*_flap" = 3e-4', '"*_flapp" = 3e-4', ["*_flapp", "a pattern matching some"]),
     # an output has no NLP variable: its scale would do nothing
     ('"*_flap" = 3e-4', "tip_deflection = 0.1", ["tip_deflection", "state or control"]),
+    ("\n[derivative_bounds]", "\n[derivative_bound]", ["[derivative_bound]",
+                                                       "did you mean '[derivative_bounds]'"]),
+    ("flap = { snap", "flap = { snapp", ["snapp", "derivative"]),
+    ("ipopt = { mumps_pivtol = 1e-2 }", "ipopt = { mumps_pivtol = [1e-2] }",
+     ["[method].ipopt.mumps_pivtol", "a number or a string"]),
 ])
 def test_a_misspelt_model_options_table_or_key_of_a_manoeuvre_is_refused(capsys, edited_problem,
                                                                           old, new, words):
